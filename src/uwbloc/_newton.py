@@ -1,0 +1,266 @@
+"""Newton refinement of the Eq. 2 cost (Niculescu et al. 2022, Algorithm 1), batched.
+
+Arrays use the internal ``(N, B)`` layout. Three update rules:
+
+``"damped"`` (the library default)
+    Newton step ``p <- p - H^-1 grad L``. Where the Hessian is not positive definite the step
+    uses the Gauss-Newton matrix ``sum w u u^T`` instead (always positive semi-definite, so the
+    direction descends), and a step that would raise the cost is retried shorter
+    (backtracking), so the cost never increases and a finite input never produces NaN.
+``"plain"``
+    The paper's pipeline as it reproduces the paper's numbers: the plain Newton step every
+    iteration, no acceptance test. Only a non-positive-definite Hessian is regularised (as
+    above), since inverting it would otherwise produce inf/NaN.
+``"literal"``
+    Algorithm 1 read literally: ``alpha = H^-1 grad L`` then ``x <- x - alpha_1 dL/dx``,
+    ``y <- y - alpha_2 dL/dy``. Kept only to document that this reading diverges
+    (see ``docs/paper-readings.md``).
+
+The gradient and Hessian below drop the common factor 2 of Eq. 2's derivatives; it cancels in
+``H^-1 grad``.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+
+from uwbloc._validation import FloatArray
+
+UpdateRule = Literal["damped", "plain", "literal"]
+
+_MIN_DISTANCE_M = 1e-12
+# Smallest eigenvalue, relative to sum(w), below which the Hessian counts as not PD.
+_PD_RTOL = 1e-6
+# A ridge this small (relative to sum(w)) only guards the 2x2 solve against exact singularity.
+_RIDGE_RTOL = 1e-12
+# A trial may exceed the current cost by this rounding allowance and still be accepted.
+_ACCEPT_RTOL = 1.0 + 1e-13
+# Compact the working set once this share of its problems has converged.
+_COMPACT_SHARE = 0.25
+# A second start closer than this fraction of the smallest range to the first start's minimum
+# lies in that minimum's basin (the cost bends on the scale of the range circles), so refining
+# it again would only find the same point. Over 4e5 random problems the closest second start
+# that led to a *different, better* minimum was at 0.096 of the smallest range: a 5x margin.
+SAME_BASIN_RTOL = 0.02
+# Two refined starts whose final costs differ by less than this (relative) found one minimum.
+TIE_RTOL = 1e-9
+
+
+def rowsum(values: FloatArray) -> FloatArray:
+    """Sum over the way-point axis 0 of an (N, m) array.
+
+    For the few way-points of a localisation, N - 1 contiguous row additions beat numpy's
+    generic reduction by a wide margin.
+    """
+    if values.shape[0] > 16:
+        return np.sum(values, axis=0)
+    total = values[0] + values[1]
+    for row in values[2:]:
+        total += row
+    return total
+
+
+# Rows of the state array kept per problem by ``refine``.
+_X, _Y, _COST, _GX, _GY, _HXX, _HXY, _HYY, _GXX, _GXY, _GYY = range(11)
+_STATE_ROWS = 11
+
+
+def _evaluate(
+    ax: FloatArray,
+    ay: FloatArray,
+    r: FloatArray,
+    w: FloatArray | None,
+    x: FloatArray,
+    y: FloatArray,
+) -> FloatArray:
+    """State at (x, y): position, cost, gradient, Hessian and Gauss-Newton matrix, (11, m)."""
+    out = np.empty((_STATE_ROWS, x.shape[0]))
+    out[_X] = x
+    out[_Y] = y
+    dx = x - ax
+    dy = y - ay
+    d = np.sqrt(dx * dx + dy * dy)
+    inv = 1.0 / np.maximum(d, _MIN_DISTANCE_M)
+    ux = dx * inv
+    uy = dy * inv
+    res = d - r
+    q = res * inv
+    if w is not None:
+        res_w = w * res
+        wux, wuy, wq = w * ux, w * uy, w * q
+    else:
+        res_w, wux, wuy, wq = res, ux, uy, q
+    out[_COST] = rowsum(res_w * res)
+    out[_GX] = rowsum(res_w * ux)
+    out[_GY] = rowsum(res_w * uy)
+    uxx = wux * ux
+    uxy = wux * uy
+    uyy = wuy * uy
+    out[_GXX] = rowsum(uxx)
+    out[_GXY] = rowsum(uxy)
+    out[_GYY] = rowsum(uyy)
+    sq = rowsum(wq)
+    # Full Hessian: sum w [q I + (1 - q) u u^T], with q = (d - r)/d.
+    out[_HXX] = sq + out[_GXX] - rowsum(q * uxx)
+    out[_HXY] = out[_GXY] - rowsum(q * uxy)
+    out[_HYY] = sq + out[_GYY] - rowsum(q * uyy)
+    return out
+
+
+def residuals_and_information(
+    ax: FloatArray,
+    ay: FloatArray,
+    r: FloatArray,
+    w: FloatArray | None,
+    fisher_w: FloatArray | float,
+    x: FloatArray,
+    y: FloatArray,
+) -> tuple[FloatArray, ...]:
+    """Residuals (N, m), cost (m,) and Fisher information ``sum fisher_w u u^T`` at (x, y)."""
+    dx = x - ax
+    dy = y - ay
+    d = np.sqrt(dx * dx + dy * dy)
+    res = d - r
+    cost = rowsum(res * res if w is None else w * res * res)
+    inv = np.where(d > 0, 1.0 / np.where(d > 0, d, 1.0), 0.0)
+    ux = dx * inv
+    uy = dy * inv
+    wux = fisher_w * ux
+    return res, cost, rowsum(wux * ux), rowsum(wux * uy), rowsum(fisher_w * uy * uy)
+
+
+def _curvature(
+    hxx: FloatArray,
+    hxy: FloatArray,
+    hyy: FloatArray,
+    gxx: FloatArray,
+    gxy: FloatArray,
+    gyy: FloatArray,
+    weight_sum: FloatArray,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The Hessian where it is PD, else the (always PSD) Gauss-Newton matrix."""
+    mean = 0.5 * (hxx + hyy)
+    smallest = mean - np.sqrt(0.25 * (hxx - hyy) ** 2 + hxy * hxy)
+    pd = smallest > _PD_RTOL * weight_sum
+    return np.where(pd, hxx, gxx), np.where(pd, hxy, gxy), np.where(pd, hyy, gyy)
+
+
+def _solve(
+    gx: FloatArray,
+    gy: FloatArray,
+    axx: FloatArray,
+    axy: FloatArray,
+    ayy: FloatArray,
+    ridge: FloatArray,
+) -> tuple[FloatArray, FloatArray]:
+    """Step ``-(A + ridge I)^-1 g`` for 2x2 symmetric ``A``; 0 where singular."""
+    a = axx + ridge
+    c = ayy + ridge
+    det = a * c - axy * axy
+    safe = np.where(det > 0, det, 1.0)
+    sx = np.where(det > 0, -(c * gx - axy * gy) / safe, 0.0)
+    sy = np.where(det > 0, -(a * gy - axy * gx) / safe, 0.0)
+    return sx, sy
+
+
+def _step(
+    state: FloatArray, weight_sum: FloatArray, rule: UpdateRule
+) -> tuple[FloatArray, FloatArray]:
+    """The full step of ``rule`` at ``state`` (before any backtracking)."""
+    gx, gy = state[_GX], state[_GY]
+    ridge = _RIDGE_RTOL * weight_sum
+    if rule == "literal":
+        alpha_x, alpha_y = _solve(gx, gy, state[_HXX], state[_HXY], state[_HYY], ridge)
+        # Algorithm 1 as printed: alpha = H^-1 grad, x <- x - alpha_1 dL/dx (sign in _solve).
+        return alpha_x * gx, alpha_y * gy
+    axx, axy, ayy = _curvature(
+        state[_HXX], state[_HXY], state[_HYY], state[_GXX], state[_GXY], state[_GYY], weight_sum
+    )
+    return _solve(gx, gy, axx, axy, ayy, ridge)
+
+
+def refine(
+    ax: FloatArray,
+    ay: FloatArray,
+    r: FloatArray,
+    w: FloatArray | None,
+    x0: FloatArray,
+    y0: FloatArray,
+    *,
+    max_iterations: int,
+    tol_m: float,
+    rule: UpdateRule = "damped",
+) -> tuple[FloatArray, FloatArray, FloatArray, np.ndarray, np.ndarray]:
+    """Refine starting points ``(x0, y0)`` (shape (B,)).
+
+    Each iteration computes the step at the current point; a problem whose step is at most
+    ``tol_m`` long has converged and stops there (the step is not evaluated). Otherwise the
+    trial point is evaluated (one iteration) and, for the damped rule, accepted only if the
+    cost does not rise.
+
+    Returns
+    -------
+    x, y, cost : ndarray, shape (B,)
+    nit : ndarray of int, shape (B,)
+        Trial points evaluated.
+    converged : ndarray of bool, shape (B,)
+        The next step was at most ``tol_m`` long (and was taken unevaluated), or a rejected
+        step was (the floating-point floor); with ``tol_m == 0`` only an exactly zero step.
+    """
+    size = x0.shape[0]
+    out = np.empty((_STATE_ROWS, size))
+    out_nit = np.zeros(size, dtype=np.int64)
+    out_conv = np.zeros(size, dtype=bool)
+    ids = np.arange(size)
+    weight_sum = np.full(size, float(r.shape[0])) if w is None else rowsum(w)
+    state = _evaluate(ax, ay, r, w, np.asarray(x0, dtype=float), np.asarray(y0, dtype=float))
+    scale = np.ones(size)
+    nit = np.zeros(size, dtype=np.int64)
+    finished = np.zeros(size, dtype=bool)
+    tol2 = tol_m * tol_m
+    for iteration in range(max_iterations + 1):
+        sx, sy = _step(state, weight_sum, rule)
+        newly = ~finished & (sx * sx + sy * sy <= tol2)
+        if np.any(newly):
+            # Converged: take the last, tiny step without evaluating it (the result's cost is
+            # recomputed by the caller); it squares the remaining error.
+            state[_X] += np.where(newly, sx, 0.0)
+            state[_Y] += np.where(newly, sy, 0.0)
+            finished |= newly
+        n_finished = int(np.count_nonzero(finished))
+        if n_finished == finished.shape[0] or iteration == max_iterations:
+            break
+        if n_finished >= _COMPACT_SHARE * finished.shape[0]:
+            fin = ids[finished]
+            out[:, fin] = state[:, finished]
+            out_nit[fin], out_conv[fin] = nit[finished], True
+            keep = ~finished
+            ids = ids[keep]
+            ax, ay, r = ax[:, keep], ay[:, keep], r[:, keep]
+            w = None if w is None else w[:, keep]
+            state, sx, sy = state[:, keep], sx[keep], sy[keep]
+            scale, nit, weight_sum = scale[keep], nit[keep], weight_sum[keep]
+            finished = finished[keep]
+        if rule == "damped":
+            sx, sy = scale * sx, scale * sy
+        trial = _evaluate(ax, ay, r, w, state[_X] + sx, state[_Y] + sy)
+        active = ~finished
+        nit += active
+        if rule == "damped":
+            # Backtracking along the Newton (or Gauss-Newton) direction: a step that raises
+            # the cost is retried at a quarter of its length; after a success the length grows
+            # back. Unlike a Levenberg-Marquardt term this keeps the direction, which is what
+            # crosses the long flat valleys of near-collinear geometry quickly.
+            accept = (trial[_COST] <= state[_COST] * _ACCEPT_RTOL) & active
+            scale = np.where(accept, np.minimum(2.0 * scale, 1.0), 0.25 * scale)
+            # A rejected step no longer than tol_m: the cost cannot fall any further in
+            # floating point (ill-conditioned problems reach this floor before tol_m).
+            finished |= ~accept & active & (sx * sx + sy * sy <= tol2)
+        else:
+            accept = np.isfinite(trial[_COST]) & active
+        np.copyto(state, trial, where=accept)
+    out[:, ids] = state
+    out_nit[ids], out_conv[ids] = nit, finished
+    return out[_X], out[_Y], out[_COST], out_nit, out_conv

@@ -1,0 +1,234 @@
+"""Way-points: where the drone was and how far the node was from there.
+
+A way-point is the triple ``(x_d, y_d, r)`` of Niculescu et al. 2022, Sec. 3.1: the drone's
+ground position and the *ground* range ``r`` to the node, the projection of the UWB slant range
+``z`` measured at altitude ``a``: ``r = sqrt(z**2 - a**2)`` (Sec. 5).
+
+Shapes are batch first: positions ``(..., N, d)`` and ranges ``(..., N)``; every leading axis is
+an independent problem. Today the solvers take ``d = 2``; the container already carries ``d`` so
+a 3-D variant ``(..., N, 3)`` can follow without changing this API.
+
+Units: metres for every length, degrees for latitude/longitude.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import pymap3d
+from numpy.typing import ArrayLike
+
+from uwbloc._validation import (
+    FloatArray,
+    as_float_array,
+    check_choice,
+    check_finite,
+    check_nonnegative,
+)
+
+__all__ = ["Waypoints", "ground_range_from_slant"]
+
+ShortSlantPolicy = Literal["reject", "clip"]
+
+
+def ground_range_from_slant(
+    slant_ranges_m: ArrayLike,
+    altitude_m: ArrayLike,
+    *,
+    short_slant: ShortSlantPolicy = "reject",
+) -> tuple[FloatArray, np.ndarray]:
+    """Project UWB slant ranges onto the ground, ``r = sqrt(z**2 - a**2)`` (Sec. 5).
+
+    Parameters
+    ----------
+    slant_ranges_m : array_like, shape (...)
+        Slant ranges ``z`` drone -> node.
+    altitude_m : array_like, broadcastable to ``slant_ranges_m``
+        Drone altitude ``a`` above the node's ground plane.
+    short_slant : {"reject", "clip"}
+        What to do where ``z < a`` (possible only through noise, e.g. when the drone is almost
+        above the node). ``"reject"`` (default) raises ``ValueError`` listing the offending
+        entries; ``"clip"`` sets the ground range to 0 there and flags it in the returned mask.
+        Never silently NaN.
+
+    Returns
+    -------
+    ground_ranges_m : ndarray, shape (...)
+    clipped : ndarray of bool, shape (...)
+        True where ``z < a`` was clipped to ``r = 0``.
+    """
+    check_choice(short_slant, "short_slant", ("reject", "clip"))
+    z = as_float_array(slant_ranges_m, "slant_ranges_m")
+    a = as_float_array(altitude_m, "altitude_m")
+    check_finite(z, "slant_ranges_m")
+    check_finite(a, "altitude_m")
+    check_nonnegative(z, "slant_ranges_m")
+    check_nonnegative(a, "altitude_m")
+    try:
+        z, a = np.broadcast_arrays(z, a)
+    except ValueError:
+        raise ValueError(
+            f"`altitude_m` with shape {a.shape} does not broadcast to `slant_ranges_m` "
+            f"with shape {z.shape}"
+        ) from None
+    short = z < a
+    if np.any(short) and short_slant == "reject":
+        where = np.argwhere(short)[:5].tolist()
+        raise ValueError(
+            f"`slant_ranges_m` is shorter than `altitude_m` at {int(short.sum())} entr(y/ies), "
+            f"first indices {where}; pass short_slant='clip' to project them to r = 0"
+        )
+    # (z - a)(z + a) loses less precision than z**2 - a**2 when z is close to a.
+    squared = np.where(short, 0.0, (z - a) * (z + a))
+    return np.sqrt(squared), short
+
+
+@dataclass(frozen=True, eq=False)
+class Waypoints:
+    """Drone positions and ground ranges, batch first.
+
+    Attributes
+    ----------
+    positions_m : ndarray, shape (..., N, d)
+        Drone ground positions in a local Cartesian (east, north) frame.
+    ranges_m : ndarray, shape (..., N)
+        Ground ranges drone -> node.
+    sigma_m : ndarray, shape (..., N), or None
+        Per-range standard deviation, if known.
+    clipped : ndarray of bool, shape (..., N)
+        True where a slant range shorter than the altitude was clipped to ``r = 0``.
+    """
+
+    positions_m: FloatArray
+    ranges_m: FloatArray
+    sigma_m: FloatArray | None = None
+    clipped: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        positions = as_float_array(self.positions_m, "positions_m")
+        ranges = as_float_array(self.ranges_m, "ranges_m")
+        if positions.ndim < 2 or positions.shape[-1] not in (2, 3):
+            raise ValueError(
+                f"`positions_m` must have shape (..., N, 2) or (..., N, 3), got {positions.shape}"
+            )
+        if ranges.shape != positions.shape[:-1]:
+            raise ValueError(
+                f"`ranges_m` must have shape {positions.shape[:-1]} to match `positions_m` "
+                f"{positions.shape}, got {ranges.shape}"
+            )
+        check_finite(positions, "positions_m")
+        check_finite(ranges, "ranges_m")
+        check_nonnegative(ranges, "ranges_m")
+        object.__setattr__(self, "positions_m", positions)
+        object.__setattr__(self, "ranges_m", ranges)
+        if self.sigma_m is not None:
+            sigma = np.broadcast_to(as_float_array(self.sigma_m, "sigma_m"), ranges.shape)
+            check_finite(sigma, "sigma_m")
+            if np.any(sigma <= 0):
+                raise ValueError("`sigma_m` must be > 0 everywhere")
+            object.__setattr__(self, "sigma_m", np.array(sigma))
+        clipped = (
+            np.zeros(ranges.shape, dtype=bool)
+            if self.clipped is None
+            else np.broadcast_to(np.asarray(self.clipped, dtype=bool), ranges.shape).copy()
+        )
+        object.__setattr__(self, "clipped", clipped)
+
+    @property
+    def n_waypoints(self) -> int:
+        """Number of way-points ``N`` per problem."""
+        return int(self.ranges_m.shape[-1])
+
+    @property
+    def dim(self) -> int:
+        """Spatial dimension ``d`` of the positions (2 today)."""
+        return int(self.positions_m.shape[-1])
+
+    @property
+    def batch_shape(self) -> tuple[int, ...]:
+        """Leading axes: one entry per independent problem."""
+        return tuple(self.ranges_m.shape[:-1])
+
+    @classmethod
+    def from_slant_ranges(
+        cls,
+        positions_m: ArrayLike,
+        slant_ranges_m: ArrayLike,
+        altitude_m: ArrayLike,
+        *,
+        sigma_m: ArrayLike | None = None,
+        short_slant: ShortSlantPolicy = "reject",
+    ) -> Waypoints:
+        """Build way-points from drone ground positions, slant ranges and altitude (Sec. 5).
+
+        ``altitude_m`` broadcasts against ``slant_ranges_m`` (shape ``(..., N)``); see
+        :func:`ground_range_from_slant` for ``short_slant``. ``sigma_m`` is the standard
+        deviation of the *slant* ranges; it is carried to the ground as ``sigma * z / r``
+        (the first-order propagation of ``r = sqrt(z^2 - a^2)``, Eq. 4 of Betti Sorbelli &
+        Pinotti 2018), with ``r`` floored at ``sigma`` where the drone is nearly overhead.
+        """
+        ranges, clipped = ground_range_from_slant(
+            slant_ranges_m, altitude_m, short_slant=short_slant
+        )
+        ground_sigma = None
+        if sigma_m is not None:
+            slant_sigma = as_float_array(sigma_m, "sigma_m")
+            check_finite(slant_sigma, "sigma_m")
+            if np.any(slant_sigma <= 0):
+                raise ValueError("`sigma_m` must be > 0 everywhere")
+            z = as_float_array(slant_ranges_m, "slant_ranges_m")
+            ground_sigma = slant_sigma * z / np.maximum(ranges, slant_sigma)
+        return cls(as_float_array(positions_m, "positions_m"), ranges, ground_sigma, clipped)
+
+    @classmethod
+    def from_geodetic(
+        cls,
+        latitude_deg: ArrayLike,
+        longitude_deg: ArrayLike,
+        altitude_m: ArrayLike,
+        slant_ranges_m: ArrayLike,
+        *,
+        origin: tuple[float, float, float] | None = None,
+        sigma_m: ArrayLike | None = None,
+        short_slant: ShortSlantPolicy = "reject",
+    ) -> Waypoints:
+        """Build way-points from GPS latitude/longitude, altitude and slant ranges.
+
+        Latitude/longitude go through :func:`pymap3d.geodetic2enu` (WGS-84) into a local
+        east-north-up frame; the way-point is the (east, north) pair. ``altitude_m`` is the
+        drone's height above the node's ground (the paper's barometer), used only for the
+        ground projection of the slant range.
+
+        Parameters
+        ----------
+        latitude_deg, longitude_deg : array_like, shape (..., N)
+        altitude_m : array_like, broadcastable to (..., N)
+        slant_ranges_m : array_like, shape (..., N)
+        origin : (lat_deg, lon_deg, height_m), optional
+            Origin of the ENU frame. Default: the first way-point's latitude/longitude on the
+            ground (the paper uses the take-off point, Sec. 5.2).
+        """
+        lat = as_float_array(latitude_deg, "latitude_deg")
+        lon = as_float_array(longitude_deg, "longitude_deg")
+        if lat.shape != lon.shape or lat.ndim < 1:
+            raise ValueError(
+                f"`latitude_deg` {lat.shape} and `longitude_deg` {lon.shape} must have the "
+                "same shape (..., N)"
+            )
+        check_finite(lat, "latitude_deg")
+        check_finite(lon, "longitude_deg")
+        if np.any(np.abs(lat) > 90):
+            raise ValueError("`latitude_deg` must lie in [-90, 90]")
+        if origin is None:
+            flat_lat, flat_lon = lat.reshape(-1), lon.reshape(-1)
+            origin = (float(flat_lat[0]), float(flat_lon[0]), 0.0)
+        if len(origin) != 3:
+            raise ValueError("`origin` must be (lat_deg, lon_deg, height_m)")
+        lat0, lon0, h0 = (float(v) for v in origin)
+        east, north, _ = pymap3d.geodetic2enu(lat, lon, np.full(lat.shape, h0), lat0, lon0, h0)
+        positions = np.stack([np.asarray(east), np.asarray(north)], axis=-1)
+        return cls.from_slant_ranges(
+            positions, slant_ranges_m, altitude_m, sigma_m=sigma_m, short_slant=short_slant
+        )

@@ -1,0 +1,64 @@
+"""The `uwbloc` command line."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from uwbloc.cli import main
+
+
+def test_localize_example_json(capsys):
+    assert main(["localize", "--example", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    for key in ("position_m", "covariance_m2", "crlb_m", "success", "status"):
+        assert key in out
+    # The bundled file was simulated with the node at (12.0, -7.5) m.
+    assert np.hypot(out["position_m"][0] - 12.0, out["position_m"][1] + 7.5) < 0.5
+    assert out["success"] is True
+
+
+@pytest.mark.parametrize(
+    "header,rows",
+    [
+        ("x,y,r", ["0,0,5", "10,0,5", "5,8.66,5.0"]),
+        ("x,y,altitude,slant", ["0,0,15,25", "10,0,15,25", "5,8.66,15,25"]),
+        ("lat,lon,altitude,slant", ["47.0,8.0,15,25", "47.0,8.0002,15,25", "47.0001,8.0001,15,25"]),
+    ],
+)
+def test_localize_all_layouts(tmp_path, capsys, header, rows):
+    path = tmp_path / "w.csv"
+    path.write_text("\n".join([header, *rows]) + "\n")
+    assert main(["localize", str(path), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert len(out["position_m"]) == 2
+
+
+def test_localize_text_output(capsys):
+    assert main(["localize", "--example"]) == 0
+    text = capsys.readouterr().out
+    assert "position" in text and "CRLB" in text and "1-sigma" in text
+
+
+def test_localize_errors_are_clear(tmp_path, capsys):
+    path = tmp_path / "bad.csv"
+    path.write_text("a,b\n1,2\n")
+    assert main(["localize", str(path)]) == 2
+    assert "expected x,y,r" in capsys.readouterr().err
+    short = tmp_path / "short.csv"
+    short.write_text("x,y,altitude,slant\n0,0,15,10\n1,0,15,20\n0,1,15,20\n")
+    assert main(["localize", str(short)]) == 2
+    assert "shorter than `altitude_m`" in capsys.readouterr().err
+    assert main(["localize", str(short), "--clip-short-slant"]) in (0, 1)
+
+
+def test_python_dash_m_entry_point():
+    proc = subprocess.run(
+        [sys.executable, "-m", "uwbloc", "localize", "--example", "--json"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    assert json.loads(proc.stdout)["success"] is True
