@@ -62,3 +62,23 @@ def test_python_dash_m_entry_point():
         check=True,
     )
     assert json.loads(proc.stdout)["success"] is True
+
+
+def test_reproduce_json_rows_and_files(tmp_path, capsys):
+    assert main(["reproduce", "fig14", "--trials", "20", "--out", str(tmp_path), "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert {"radius_m", "method", "mean_error_m", "std_error_m"} <= set(rows[0])
+    assert {r["method"] for r in rows} == {"newton", "rbmml"}
+    assert (tmp_path / "fig14.csv").is_file() and (tmp_path / "fig14.png").stat().st_size > 1000
+
+
+def test_reproduce_prints_paper_beside_ours(tmp_path, capsys):
+    assert main(["reproduce", "fig7a", "--trials", "30", "--out", str(tmp_path), "--no-plot"]) == 0
+    text = capsys.readouterr().out
+    assert "paper vs ours" in text and "paper 0.12" in text
+    assert not (tmp_path / "fig7a.png").exists()
+
+
+def test_reproduce_unknown_name(capsys):
+    assert main(["reproduce", "fig99"]) == 2
+    assert "`NAME` must be one of" in capsys.readouterr().err
