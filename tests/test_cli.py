@@ -82,3 +82,39 @@ def test_reproduce_prints_paper_beside_ours(tmp_path, capsys):
 def test_reproduce_unknown_name(capsys):
     assert main(["reproduce", "fig99"]) == 2
     assert "`NAME` must be one of" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("planner", ["short", "dir", "omni", "scan", "hilbert", "lmat"])
+def test_plan_json_and_files(tmp_path, capsys, planner):
+    args = [
+        "plan",
+        planner,
+        "--area",
+        "400x400",
+        "--altitude",
+        "20",
+        "--range",
+        "100",
+        "--eps-s",
+        "0.1",
+        "--iw",
+        "10",
+        "--target-error",
+        "1",
+        "--out",
+        str(tmp_path),
+        "--json",
+    ]
+    assert main(args) == 0
+    out = json.loads(capsys.readouterr().out)
+    for key in ("planner", "path_length_m", "n_waypoints", "d_min_m", "bound_m"):
+        assert key in out
+    assert (tmp_path / f"plan_{planner}.csv").is_file()
+    assert (tmp_path / f"plan_{planner}.png").is_file()
+
+
+def test_plan_errors(capsys):
+    assert main(["plan", "dir", "--target-error", "0.15", "--no-plot"]) == 2
+    assert "unreachable" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["plan", "dir", "--area", "400by400"])

@@ -63,11 +63,12 @@ def run(args: argparse.Namespace) -> int:
             kwargs: dict[str, Any] = {"executor": executor}
             if args.seed is not None:
                 kwargs["seed"] = args.seed
-            if args.trials is not None:
+            if name.startswith("survey"):
+                count = args.missions if args.missions is not None else args.trials
+                if count is not None:
+                    kwargs["missions"] = count
+            elif args.trials is not None:
                 kwargs["trials"] = args.trials
-            if getattr(args, "missions", None) is not None and name.startswith("survey"):
-                kwargs["missions"] = args.missions
-                kwargs.pop("trials", None)
             start = time.perf_counter()
             result = registry[name](**kwargs)
             elapsed = time.perf_counter() - start

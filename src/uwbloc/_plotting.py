@@ -9,6 +9,7 @@ import numpy as np
 
 if TYPE_CHECKING:
     from uwbloc.experiment_result import ExperimentResult
+    from uwbloc.flight_plan import FlightPlan
 
 
 def _pyplot() -> Any:
@@ -48,6 +49,36 @@ def plot_experiment(result: ExperimentResult, path: str | Path) -> Path:
             )
             ax.set(title=f"{method}: log10 mean error [m]", xlabel=px, ylabel=py)
             fig.colorbar(image, ax=ax)
+    elif result.plot_kind in ("survey", "survey-length"):
+        (param,) = result.parameters[:1]
+        metric = "path_length_m" if result.plot_kind == "survey-length" else "error_bound_m"
+        skip = {param, "planner", "variant"}
+        label_cols = [
+            c
+            for c in result.columns
+            if c not in skip
+            and not c.endswith(("_m", "_deg"))
+            and c not in ("n_not_localised_mean",)
+        ]
+        fig, ax = plt.subplots(figsize=(6.5, 4))
+        series: dict[str, list[dict[str, Any]]] = {}
+        for r in result.rows:
+            key = r["planner"].upper() + ("" if r["variant"] == "base" else r["variant"].upper())
+            extra = ", ".join(f"{c}={r[c]}" for c in label_cols if c in r)
+            series.setdefault(key + (f" ({extra})" if extra else ""), []).append(r)
+        for label, rows in series.items():
+            rows.sort(key=lambda r: r[param])
+            x = np.array([r[param] for r in rows], dtype=float)
+            y = np.array([r[metric] for r in rows], dtype=float)
+            if metric == "error_bound_m":
+                ci = np.array([r["error_bound_ci95_m"] for r in rows], dtype=float)
+                ax.errorbar(x, y, yerr=np.nan_to_num(ci), marker="o", ms=3, capsize=3, label=label)
+            else:
+                ax.plot(x, y, marker="o", ms=3, label=label)
+        ylabel = "path length [m]" if metric == "path_length_m" else "error bound [m] (95 % CI)"
+        ax.set(xlabel=param, ylabel=ylabel, title=result.title)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7)
     elif result.plot_kind == "table" or not result.parameters:
         fig, ax = plt.subplots(figsize=(6, 1 + 0.4 * len(result.rows)))
         ax.axis("off")
@@ -73,6 +104,37 @@ def plot_experiment(result: ExperimentResult, path: str | Path) -> Path:
         ax.set(xlabel=param, ylabel="mean localisation error [m]", title=result.title)
         ax.grid(True, alpha=0.3)
         ax.legend()
+    fig.tight_layout()
+    fig.savefig(target, dpi=120)
+    plt.close(fig)
+    return target
+
+
+def plot_plan(plan: FlightPlan, area_m: tuple[float, float], path: str | Path) -> Path:
+    """Draw a flight plan's path and way-points over the area; save as PNG."""
+    plt = _pyplot()
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fig, ax = plt.subplots(figsize=(6, 6))
+    qx, qy = area_m
+    ax.add_patch(plt.Rectangle((0, 0), qx, qy, fill=False, lw=1.5, color="k", label="area Q"))
+    ax.plot(plan.path_m[:, 0], plan.path_m[:, 1], lw=0.8, color="tab:blue", label="path")
+    ax.plot(
+        plan.waypoints_m[:, 0],
+        plan.waypoints_m[:, 1],
+        ".",
+        ms=2,
+        color="tab:red",
+        label="way-points",
+    )
+    ax.set_aspect("equal")
+    ax.set(
+        xlabel="x [m]",
+        ylabel="y [m]",
+        title=f"{plan.planner.upper()}: {plan.length_m / 1000:.2f} km, "
+        f"{plan.n_waypoints} way-points",
+    )
+    ax.legend(loc="upper right", fontsize=7)
     fig.tight_layout()
     fig.savefig(target, dpi=120)
     plt.close(fig)

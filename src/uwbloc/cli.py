@@ -4,6 +4,7 @@ Subcommands (each in its own ``_cli_*`` module)::
 
     uwbloc localize FILE.csv [--json]         one node from a way-point file (--example: bundled)
     uwbloc reproduce NAME [--trials K] ...    the papers' experiments (NAME or "all")
+    uwbloc plan PLANNER [--area 400x400] ...  a static flight plan (SHORT, DIR, OMNI, baselines)
 """
 
 from __future__ import annotations
@@ -12,11 +13,11 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from uwbloc import _cli_localize, _cli_reproduce
+from uwbloc import _cli_localize, _cli_plan, _cli_reproduce
 
 __all__ = ["build_parser", "main"]
 
-_SUBCOMMANDS = (_cli_localize, _cli_reproduce)
+_SUBCOMMANDS = (_cli_localize, _cli_reproduce, _cli_plan)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,151 @@
+"""The deployment model of Betti Sorbelli & Pinotti 2018, Sec. 2.
+
+A rectangular area ``Q = [0, Qx] x [0, Qy]`` holds ``n`` sensors on the ground. The drone flies
+at altitude ``h`` with communication range ``r``; a sensor hears a way-point iff their slant
+distance is at most ``r``, i.e. their ground distance is at most ``d_max = sqrt(r^2 - h^2)``
+(Eq. 3). A slant measurement is the true slant distance plus an error bounded by the slant
+precision ``eps_s``: by default uniform in ``[-eps_s, eps_s]`` (the survey calls ``eps_s`` the
+*maximum* error), optionally Gaussian with standard deviation ``eps_s``. The ground distance is
+``d' = sqrt(max(s'^2 - h^2, 0))``. Lengths in metres.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from uwbloc._validation import (
+    FloatArray,
+    RngLike,
+    as_float_array,
+    as_generator,
+    check_choice,
+    check_finite,
+    check_int,
+    check_positive_scalar,
+)
+
+__all__ = ["Deployment", "NoiseModel", "SurveyScenario"]
+
+NoiseModel = Literal["uniform", "gaussian"]
+
+
+@dataclass(frozen=True)
+class SurveyScenario:
+    """Everything a planner and a mission evaluation need, except the sensors.
+
+    Attributes
+    ----------
+    area_m : (Qx, Qy)
+    altitude_m : float
+        ``h``.
+    range_m : float
+        Communication range ``r`` (slant); ``d_max = sqrt(r^2 - h^2)``.
+    eps_s_m : float
+        Slant precision (maximum slant error).
+    iw_m : float
+        Inter-way-point distance ``I_w`` along a scan.
+    target_eps_l_m : float or None
+        DIR/OMNI: required precision; ``d_min`` follows from Eq. 8/10 unless ``d_min_m`` is set.
+    d_min_m : float or None
+        DIR/OMNI: the smallest ground distance a measurement may have.
+    noise : {"uniform", "gaussian"}
+    """
+
+    area_m: tuple[float, float] = (400.0, 400.0)
+    altitude_m: float = 20.0
+    range_m: float = 100.0
+    eps_s_m: float = 0.1
+    iw_m: float = 10.0
+    target_eps_l_m: float | None = 1.0
+    d_min_m: float | None = None
+    noise: NoiseModel = "uniform"
+
+    def __post_init__(self) -> None:
+        if len(self.area_m) != 2:
+            raise ValueError(f"`area_m` must be (Qx, Qy), got {self.area_m}")
+        qx = check_positive_scalar(self.area_m[0], "area_m[0]")
+        qy = check_positive_scalar(self.area_m[1], "area_m[1]")
+        object.__setattr__(self, "area_m", (qx, qy))
+        h = check_positive_scalar(self.altitude_m, "altitude_m", allow_zero=True)
+        r = check_positive_scalar(self.range_m, "range_m")
+        if r <= h:
+            raise ValueError(
+                f"`range_m` ({r:g} m) must exceed `altitude_m` ({h:g} m): nothing is heard"
+            )
+        check_positive_scalar(self.eps_s_m, "eps_s_m", allow_zero=True)
+        check_positive_scalar(self.iw_m, "iw_m")
+        if self.target_eps_l_m is not None:
+            check_positive_scalar(self.target_eps_l_m, "target_eps_l_m")
+        if self.d_min_m is not None:
+            check_positive_scalar(self.d_min_m, "d_min_m", allow_zero=True)
+        check_choice(self.noise, "noise", ("uniform", "gaussian"))
+
+    @property
+    def d_max_m(self) -> float:
+        """Largest ground distance heard, Eq. 3."""
+        return float(np.sqrt(self.range_m**2 - self.altitude_m**2))
+
+    def with_(self, **changes: object) -> SurveyScenario:
+        """A copy with some fields changed."""
+        return replace(self, **changes)  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class Deployment:
+    """Sensors in an area, and the measurement model that ranges them.
+
+    Attributes
+    ----------
+    scenario : SurveyScenario
+    sensors_m : ndarray, shape (n, 2)
+    """
+
+    scenario: SurveyScenario
+    sensors_m: FloatArray = field(repr=False)
+
+    def __post_init__(self) -> None:
+        sensors = as_float_array(self.sensors_m, "sensors_m")
+        if sensors.ndim != 2 or sensors.shape[1] != 2:
+            raise ValueError(f"`sensors_m` must have shape (n, 2), got {sensors.shape}")
+        check_finite(sensors, "sensors_m")
+        qx, qy = self.scenario.area_m
+        if np.any(sensors < 0) or np.any(sensors[:, 0] > qx) or np.any(sensors[:, 1] > qy):
+            raise ValueError("`sensors_m` must lie inside the area [0, Qx] x [0, Qy]")
+        object.__setattr__(self, "sensors_m", sensors)
+
+    @classmethod
+    def uniform(cls, scenario: SurveyScenario, n_sensors: int, rng: RngLike = None) -> Deployment:
+        """``n_sensors`` sensors uniform in the area (seeded by ``rng``)."""
+        n = check_int(n_sensors, "n_sensors", minimum=1)
+        gen = as_generator(rng)
+        qx, qy = scenario.area_m
+        return cls(scenario, gen.uniform((0.0, 0.0), (qx, qy), size=(n, 2)))
+
+    @property
+    def n_sensors(self) -> int:
+        return int(self.sensors_m.shape[0])
+
+    def ground_distances(self, waypoints_m: ArrayLike, sensors: slice | np.ndarray) -> FloatArray:
+        """True ground distances, shape (W, S) for way-points (W, 2) and the chosen sensors."""
+        w = as_float_array(waypoints_m, "waypoints_m")
+        p = self.sensors_m[sensors]
+        return np.sqrt((w[:, None, 0] - p[None, :, 0]) ** 2 + (w[:, None, 1] - p[None, :, 1]) ** 2)
+
+    def measure(self, true_ground_m: ArrayLike, rng: np.random.Generator) -> FloatArray:
+        """Measured ground distances ``d'`` for true ground distances (any shape).
+
+        One independent error per entry: ``s' = sqrt(d^2 + h^2) + e``,
+        ``d' = sqrt(max(s'^2 - h^2, 0))``.
+        """
+        d = as_float_array(true_ground_m, "true_ground_m")
+        sc = self.scenario
+        if sc.noise == "uniform":
+            error = rng.uniform(-sc.eps_s_m, sc.eps_s_m, size=d.shape)
+        else:
+            error = sc.eps_s_m * rng.standard_normal(d.shape)
+        slant = np.sqrt(d * d + sc.altitude_m**2) + error
+        return np.sqrt(np.maximum(slant * slant - sc.altitude_m**2, 0.0))

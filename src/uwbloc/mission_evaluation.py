@@ -1,0 +1,373 @@
+"""Fly a static plan over a deployment, measure, localise, and score the mission (survey Sec. 3).
+
+``plan_for`` builds the flight plan of any planner for a :class:`~uwbloc.deployment.SurveyScenario`;
+``evaluate_mission`` flies it once over a deployment: every (way-point, sensor) pair in range gets
+one independent measurement, each sensor uses the way-points its planner and variant choose, and
+the core solver localises all sensors in one batch (trilateration: 3 way-points, multilateration:
+6). ``evaluate_missions`` repeats over M seeded missions and aggregates as the survey does: the
+*error bound* is the mean over missions of each mission's maximum error, with a 95 % interval.
+
+Variants (survey Figs. 11-12): ``"base"`` (the planner as published), ``"6"`` (the first six
+non-collinear way-points heard: SHORT6, DIR6, OMNI6) and ``"6opt"`` (SHORT6_OPT: triangle vertices
++ side midpoints; DIR6_OPT: all filled registers; OMNI6_OPT: the precise triple twice, re-measured).
+Static baselines (SCAN, ...) use the first three (``"base"``) or six (``"6"``) way-points heard.
+"""
+
+from __future__ import annotations
+
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from uwbloc._validation import FloatArray, RngLike, as_generator, check_choice, check_int
+from uwbloc.deployment import Deployment, SurveyScenario
+from uwbloc.error_bounds import dmin_for_target
+from uwbloc.flight_plan import FlightPlan
+from uwbloc.localize import localize
+from uwbloc.montecarlo import SweepTask, run_sweep
+from uwbloc.planner_dir import dir_plan
+from uwbloc.planner_omni import omni_plan
+from uwbloc.planner_short import short_plan
+from uwbloc.sensor_selection import (
+    Selection,
+    beta_angle,
+    dir_selection,
+    first_heard_selection,
+    omni_precise_selection,
+    omni_rough_triples,
+    short_selection,
+)
+from uwbloc.static_paths import double_scan, hilbert, lmat, s_curves, scan
+from uwbloc.tsp import TspSolver
+
+__all__ = [
+    "PLANNERS",
+    "VARIANTS",
+    "MissionResult",
+    "MissionSummary",
+    "evaluate_mission",
+    "evaluate_missions",
+    "plan_for",
+    "resolve_d_min",
+]
+
+PLANNERS = ("short", "dir", "omni", "scan", "double-scan", "hilbert", "s-curves", "lmat")
+VARIANTS = ("base", "6", "6opt")
+# Sensors per chunk: bounds the (way-points x sensors) matrices to a few tens of MB.
+SENSOR_CHUNK = 500
+
+
+def resolve_d_min(planner: str, scenario: SurveyScenario) -> float:
+    """``d_min``: the scenario's, else the smallest meeting its target (Eq. 8 / Eq. 10)."""
+    if scenario.d_min_m is not None:
+        return float(scenario.d_min_m)
+    if planner not in ("dir", "omni"):
+        return 0.0
+    if scenario.target_eps_l_m is None:
+        raise ValueError(f"{planner.upper()} needs `target_eps_l_m` or `d_min_m` in the scenario")
+    return dmin_for_target(
+        planner,  # type: ignore[arg-type]
+        scenario.target_eps_l_m,
+        eps_s_m=scenario.eps_s_m,
+        altitude_m=scenario.altitude_m,
+        iw_m=scenario.iw_m,
+        d_max_m=scenario.d_max_m,
+    )
+
+
+def plan_for(
+    planner: str,
+    scenario: SurveyScenario,
+    *,
+    variant: str = "base",
+    tsp_solver: TspSolver | str = "numpy",
+    hilbert_level: int = 3,
+) -> FlightPlan:
+    """The static flight plan of ``planner`` for ``scenario``."""
+    check_choice(planner, "planner", PLANNERS)
+    check_choice(variant, "variant", VARIANTS)
+    area, d_max, iw = scenario.area_m, scenario.d_max_m, scenario.iw_m
+    if planner == "short":
+        return short_plan(area, d_max, with_midpoints=variant == "6opt", tsp_solver=tsp_solver)  # type: ignore[arg-type]
+    if planner in ("dir", "omni"):
+        d_min = resolve_d_min(planner, scenario)
+        build = dir_plan if planner == "dir" else omni_plan
+        return build(
+            area, d_max, d_min, iw, eps_s_m=scenario.eps_s_m, altitude_m=scenario.altitude_m
+        )
+    if planner == "scan":
+        return scan(area, d_max, iw)
+    if planner == "double-scan":
+        return double_scan(area, d_max, iw)
+    if planner == "hilbert":
+        return hilbert(area, hilbert_level, iw)
+    if planner == "s-curves":
+        return s_curves(area, d_max / 2.0, iw)
+    return lmat(area, d_max, iw)
+
+
+@dataclass(frozen=True)
+class MissionResult:
+    """One mission's outcome.
+
+    Attributes
+    ----------
+    errors_m : ndarray, shape (n,)
+        Position error per sensor (NaN where not localised).
+    localised : ndarray of bool, shape (n,)
+    min_distance_m : float
+        Smallest true ground distance of any measurement used.
+    min_beta_rad : float
+        Smallest beta (survey Sec. 2) over the localised sensors.
+    path_length_m : float
+    """
+
+    planner: str
+    variant: str
+    errors_m: FloatArray
+    localised: np.ndarray
+    min_distance_m: float
+    min_beta_rad: float
+    path_length_m: float
+    n_waypoints: int
+    d_min_m: float | None
+    bound_m: float | None
+
+    @property
+    def max_error_m(self) -> float:
+        return float(np.nanmax(self.errors_m)) if self.localised.any() else float("nan")
+
+    @property
+    def mean_error_m(self) -> float:
+        return float(np.nanmean(self.errors_m)) if self.localised.any() else float("nan")
+
+    @property
+    def n_not_localised(self) -> int:
+        return int(np.count_nonzero(~self.localised))
+
+    def summary(self) -> dict[str, Any]:
+        return {
+            "planner": self.planner,
+            "variant": self.variant,
+            "max_error_m": self.max_error_m,
+            "mean_error_m": self.mean_error_m,
+            "n_not_localised": self.n_not_localised,
+            "path_length_m": self.path_length_m,
+            "min_distance_m": self.min_distance_m,
+            "min_beta_deg": float(np.degrees(self.min_beta_rad)),
+        }
+
+
+def _select(
+    planner: str,
+    variant: str,
+    plan: FlightPlan,
+    deployment: Deployment,
+    sensors: FloatArray,
+    true_m: FloatArray,
+    measured_m: FloatArray,
+) -> Selection:
+    d_max = deployment.scenario.d_max_m
+    heard = true_m <= d_max
+    if planner == "short":
+        if variant == "6":
+            # SHORT's grid leaves ~4.7 vertices in range of a sensor (T_x = T_y = 80 m,
+            # d_max = 98 m): SHORT6 uses the first six heard, or all it hears (>= 3).
+            return first_heard_selection(plan, sensors, heard, 6, min_k=3)
+        return short_selection(plan, sensors, variant)
+    if planner == "dir":
+        return dir_selection(plan, sensors, true_m, measured_m, d_max, variant)
+    if planner == "omni":
+        if variant == "6":
+            kept = heard & (measured_m >= (plan.d_min_m or 0.0))
+            return first_heard_selection(plan, sensors, kept, 6)
+        triples, ok = omni_rough_triples(plan, true_m, measured_m, d_max)
+        rough = _localise(plan, measured_m, Selection(triples, None, ok))
+        selection = omni_precise_selection(plan, rough, ok, deployment.scenario.area_m, d_max)
+        if variant == "6opt":
+            selection = Selection(
+                np.concatenate([selection.index, selection.index], axis=1),
+                selection.x0_m,
+                selection.valid,
+                fresh_noise=True,
+            )
+        return selection
+    return first_heard_selection(plan, sensors, heard, 6 if variant == "6" else 3)
+
+
+def _localise(
+    plan: FlightPlan,
+    measured_m: FloatArray,
+    selection: Selection,
+    extra_measured: FloatArray | None = None,
+) -> FloatArray:
+    """Positions (S, 2) for the selected way-points; NaN where the selection is invalid."""
+    out = np.full((selection.index.shape[0], 2), np.nan)
+    # Move empty slots (-1) to the end, keeping the order of the others, then solve one batch
+    # per way-point count.
+    order = np.argsort(selection.index < 0, axis=1, kind="stable")
+    packed = np.take_along_axis(selection.index, order, axis=1)
+    count = np.count_nonzero(packed >= 0, axis=1)
+    for k in np.unique(count[selection.valid]):
+        rows = np.flatnonzero(selection.valid & (count == k))
+        idx = packed[rows, :k]
+        anchors = plan.waypoints_m[idx]
+        ranges = measured_m[idx, rows[:, None]]
+        if extra_measured is not None:
+            half = k // 2
+            ranges[:, half:] = extra_measured[idx[:, half:], rows[:, None]]
+        x0 = None if selection.x0_m is None else selection.x0_m[rows]
+        out[rows] = localize(anchors, ranges, x0_m=x0, invalid="flag").position_m
+    return out
+
+
+def evaluate_mission(
+    planner: str,
+    deployment: Deployment,
+    *,
+    variant: str = "base",
+    plan: FlightPlan | None = None,
+    rng: RngLike = None,
+    tsp_solver: TspSolver | str = "numpy",
+) -> MissionResult:
+    """Fly ``planner``'s plan over ``deployment`` once and localise every sensor."""
+    check_choice(planner, "planner", PLANNERS)
+    check_choice(variant, "variant", VARIANTS)
+    if variant == "6opt" and planner not in ("short", "dir", "omni"):
+        raise ValueError("`variant` '6opt' exists for short, dir and omni only")
+    gen = as_generator(rng)
+    if plan is None:
+        plan = plan_for(planner, deployment.scenario, variant=variant, tsp_solver=tsp_solver)
+    n = deployment.n_sensors
+    errors = np.full(n, np.nan)
+    min_dist, min_beta = np.inf, np.inf
+    for start in range(0, n, SENSOR_CHUNK):
+        chunk = slice(start, min(start + SENSOR_CHUNK, n))
+        sensors = deployment.sensors_m[chunk]
+        true_m = deployment.ground_distances(plan.waypoints_m, chunk)
+        measured = deployment.measure(true_m, gen)
+        selection = _select(planner, variant, plan, deployment, sensors, true_m, measured)
+        # A chosen way-point the sensor does not actually hear (OMNI picks by its estimate)
+        # makes the sensor not localised.
+        safe = np.where(selection.index >= 0, selection.index, 0)
+        cols = np.arange(sensors.shape[0])[:, None]
+        heard = true_m[safe, cols] <= deployment.scenario.d_max_m
+        selection.valid &= np.all(heard | (selection.index < 0), axis=1)
+        extra = deployment.measure(true_m, gen) if selection.fresh_noise else None
+        position = _localise(plan, measured, selection, extra)
+        errors[chunk] = np.linalg.norm(position - sensors, axis=1)
+        ok = selection.valid & np.isfinite(errors[chunk])
+        if ok.any():
+            used = true_m[safe[ok], cols[ok]]
+            min_dist = min(min_dist, float(used.min()))
+            pts = plan.waypoints_m[safe[ok]]
+            min_beta = min(min_beta, float(beta_angle(pts, sensors[ok]).min()))
+    localised = np.isfinite(errors)
+    return MissionResult(
+        plan.planner if variant == "base" else f"{planner}{variant}",
+        variant,
+        errors,
+        localised,
+        min_dist,
+        min_beta,
+        plan.length_m,
+        plan.n_waypoints,
+        plan.d_min_m,
+        plan.bound_m,
+    )
+
+
+@dataclass(frozen=True)
+class MissionSummary:
+    """Aggregate over M missions (survey Sec. 3).
+
+    ``error_bound_m`` is the mean over missions of the per-mission maximum error, with
+    ``error_bound_ci95_m`` = 1.96 sd / sqrt(M).
+    """
+
+    planner: str
+    variant: str
+    n_sensors: int
+    n_missions: int
+    error_bound_m: float
+    error_bound_ci95_m: float
+    mean_error_m: float
+    path_length_m: float
+    n_not_localised_mean: float
+    min_distance_m: float
+    min_beta_deg: float
+    d_min_m: float | None
+    bound_m: float | None
+
+    def as_row(self) -> dict[str, Any]:
+        return dict(self.__dict__)
+
+
+def _mission_task(task: SweepTask) -> dict[str, Any]:
+    p = task.params
+    scenario: SurveyScenario = p["scenario"]
+    rng = np.random.default_rng(task.seed)
+    deployment = Deployment.uniform(scenario, p["n_sensors"], rng)
+    result = evaluate_mission(
+        p["planner"], deployment, variant=p["variant"], plan=p["plan"], rng=rng
+    )
+    return {
+        "max_error_m": result.max_error_m,
+        "mean_error_m": result.mean_error_m,
+        "n_not_localised": result.n_not_localised,
+        "min_distance_m": result.min_distance_m,
+        "min_beta_rad": result.min_beta_rad,
+        "path_length_m": result.path_length_m,
+        "name": result.planner,
+    }
+
+
+def evaluate_missions(
+    planner: str,
+    scenario: SurveyScenario,
+    *,
+    n_sensors: int,
+    missions: int,
+    variant: str = "base",
+    seed: int | np.random.SeedSequence | None = 0,
+    executor: Executor | None = None,
+    progress: bool | None = None,
+    tsp_solver: TspSolver | str = "numpy",
+) -> MissionSummary:
+    """``missions`` seeded missions (fresh sensors and noise each), aggregated."""
+    m = check_int(missions, "missions", minimum=1)
+    n = check_int(n_sensors, "n_sensors", minimum=1)
+    plan = plan_for(planner, scenario, variant=variant, tsp_solver=tsp_solver)
+    params = [
+        {"scenario": scenario, "n_sensors": n, "planner": planner, "variant": variant, "plan": plan}
+        for _ in range(m)
+    ]
+    rows = run_sweep(
+        _mission_task,
+        params,
+        n_trials=1,
+        seed=seed,
+        executor=executor,
+        progress=progress,
+        label=f"{planner}{'' if variant == 'base' else variant}",
+    )
+    worst = np.array([r["max_error_m"] for r in rows])
+    return MissionSummary(
+        planner=planner,
+        variant=variant,
+        n_sensors=n,
+        n_missions=m,
+        error_bound_m=float(np.nanmean(worst)),
+        error_bound_ci95_m=float(1.96 * np.nanstd(worst, ddof=1) / np.sqrt(m))
+        if m > 1
+        else float("nan"),
+        mean_error_m=float(np.nanmean([r["mean_error_m"] for r in rows])),
+        path_length_m=float(rows[0]["path_length_m"]),
+        n_not_localised_mean=float(np.mean([r["n_not_localised"] for r in rows])),
+        min_distance_m=float(min(r["min_distance_m"] for r in rows)),
+        min_beta_deg=float(np.degrees(min(r["min_beta_rad"] for r in rows))),
+        d_min_m=plan.d_min_m,
+        bound_m=plan.bound_m,
+    )
