@@ -118,3 +118,43 @@ def test_plan_errors(capsys):
     assert "unreachable" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         main(["plan", "dir", "--area", "400by400"])
+
+
+def test_mission_default_json(capsys):
+    assert main(["mission", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    for key in ("duration_s", "flight_distance_m", "nodes_found"):
+        assert key in out
+    node = out["nodes"][0]
+    for key in (
+        "id",
+        "found",
+        "true_position_m",
+        "estimated_position_m",
+        "error_m",
+        "alpha_sum_deg",
+        "energy_mj",
+        "data_collected_bytes",
+        "data_delivered_bytes",
+        "data_lost",
+    ):
+        assert key in node
+    assert out["nodes_found"] == len(out["nodes"]) == 5
+
+
+def test_mission_text_and_files(tmp_path, capsys):
+    assert main(["mission", "--nodes", "3", "--out", str(tmp_path), "--loss", "0.05"]) == 0
+    text = capsys.readouterr().out
+    assert "found" in text and "energy mJ" in text
+    for name in ("mission_nodes.csv", "mission_path.csv", "mission_map.png"):
+        assert (tmp_path / name).is_file()
+
+
+def test_energy_json(capsys):
+    assert main(["energy", "--waypoints", "3", "--packet-bytes", "100", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["session_energy_mj"] == pytest.approx(30.8, abs=0.5)
+    assert set(out["by_module_mj"]) == {"mcu", "uwb", "wur"}
+    assert "ranging" in out["by_state_mj"]
+    assert main(["energy", "--waypoints", "3", "--listen-s", "3600", "--duty-cycle", "0.01"]) == 0
+    assert "UWB + WUR" in capsys.readouterr().out

@@ -10,6 +10,7 @@ import numpy as np
 if TYPE_CHECKING:
     from uwbloc.experiment_result import ExperimentResult
     from uwbloc.flight_plan import FlightPlan
+    from uwbloc.mission import MissionReport
 
 
 def _pyplot() -> Any:
@@ -133,6 +134,39 @@ def plot_plan(plan: FlightPlan, area_m: tuple[float, float], path: str | Path) -
         ylabel="y [m]",
         title=f"{plan.planner.upper()}: {plan.length_m / 1000:.2f} km, "
         f"{plan.n_waypoints} way-points",
+    )
+    ax.legend(loc="upper right", fontsize=7)
+    fig.tight_layout()
+    fig.savefig(target, dpi=120)
+    plt.close(fig)
+    return target
+
+
+def plot_mission(report: MissionReport, path: str | Path) -> Path:
+    """Map of a mission: the flown path, true and estimated node positions."""
+    plt = _pyplot()
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fig, ax = plt.subplots(figsize=(6.5, 6.5))
+    qx, qy = report.config.area_m
+    ax.add_patch(plt.Rectangle((0, 0), qx, qy, fill=False, lw=1.2, color="k"))
+    ax.plot(report.path_m[:, 0], report.path_m[:, 1], lw=0.7, color="tab:blue", label="flight")
+    for n in report.nodes:
+        tx, ty = n.true_position_m
+        ax.plot(tx, ty, "o", color="tab:green", ms=6)
+        if n.estimated_position_m is not None:
+            ex, ey = n.estimated_position_m
+            ax.plot(ex, ey, "x", color="tab:red", ms=6)
+            ax.plot([tx, ex], [ty, ey], color="tab:red", lw=0.6)
+        ax.annotate(str(n.id), (tx, ty), textcoords="offset points", xytext=(4, 4), fontsize=7)
+    ax.plot([], [], "o", color="tab:green", label="true node")
+    ax.plot([], [], "x", color="tab:red", label="estimate")
+    ax.set_aspect("equal")
+    ax.set(
+        xlabel="x [m]",
+        ylabel="y [m]",
+        title=f"{report.nodes_found}/{len(report.nodes)} nodes found, "
+        f"{report.flight_distance_m:.0f} m flown",
     )
     ax.legend(loc="upper right", fontsize=7)
     fig.tight_layout()

@@ -2,6 +2,8 @@
 
 Subcommands (each in its own ``_cli_*`` module)::
 
+    uwbloc mission [--nodes N] ...            the closed-loop mission (default scenario)
+    uwbloc energy --waypoints N ...           a node's energy for one session
     uwbloc localize FILE.csv [--json]         one node from a way-point file (--example: bundled)
     uwbloc reproduce NAME [--trials K] ...    the papers' experiments (NAME or "all")
     uwbloc plan PLANNER [--area 400x400] ...  a static flight plan (SHORT, DIR, OMNI, baselines)
@@ -13,11 +15,11 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from uwbloc import _cli_localize, _cli_plan, _cli_reproduce
+from uwbloc import _cli_energy, _cli_localize, _cli_mission, _cli_plan, _cli_reproduce
 
 __all__ = ["build_parser", "main"]
 
-_SUBCOMMANDS = (_cli_localize, _cli_reproduce, _cli_plan)
+_SUBCOMMANDS = (_cli_mission, _cli_energy, _cli_localize, _cli_reproduce, _cli_plan)
 
 
 def build_parser() -> argparse.ArgumentParser:
