@@ -109,6 +109,19 @@ def _evaluate(
     return out
 
 
+def cost_at(
+    ax: FloatArray,
+    ay: FloatArray,
+    r: FloatArray,
+    w: FloatArray | None,
+    x: FloatArray,
+    y: FloatArray,
+) -> FloatArray:
+    """Eq. 2 cost at (x, y) for each column, shape (m,)."""
+    res = np.sqrt((x - ax) ** 2 + (y - ay) ** 2) - r
+    return rowsum(res * res if w is None else w * res * res)
+
+
 def residuals_and_information(
     ax: FloatArray,
     ay: FloatArray,

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from uwbloc._newton import cost_at
 from uwbloc._validation import FloatArray
 
 # Centres closer than this fraction of the ranges are treated as coincident.
@@ -68,11 +69,11 @@ START_PAIRS = ((0, 1), (0, 2), (1, 2))
 
 
 def start_points(
-    ax: FloatArray, ay: FloatArray, r: FloatArray, cost_fn: object
+    ax: FloatArray, ay: FloatArray, r: FloatArray, w: FloatArray | None
 ) -> tuple[FloatArray, FloatArray, np.ndarray, np.ndarray]:
     """The two lowest-cost intersection candidates of the pairs in ``START_PAIRS``.
 
-    ``cost_fn(x, y)`` evaluates Eq. 2 for rows of candidates. Returns ``xs, ys`` of shape
+    Returns ``xs, ys`` of shape
     (2, B) (best first), ``disjoint`` (B,) for the pair of the best candidate, and ``none``
     (B,), True where every pair had coincident centres (no candidate; use a fallback).
     """
@@ -85,7 +86,8 @@ def start_points(
         coincident_rows.append(coincident)
     x_all, y_all = np.stack(xs), np.stack(ys)
     coincident_all = np.repeat(np.stack(coincident_rows), 2, axis=0)
-    cost = np.where(coincident_all, np.inf, cost_fn(x_all, y_all))  # type: ignore[operator]
+    costs = np.stack([cost_at(ax, ay, r, w, x, y) for x, y in zip(x_all, y_all, strict=True)])
+    cost = np.where(coincident_all, np.inf, costs)
     order = np.argsort(cost, axis=0, kind="stable")[:2]
     cols = np.arange(r.shape[1])
     best_pair = order[0] // 2

@@ -69,18 +69,23 @@ def localization_precision(eps_d_m: ArrayLike, beta_min_rad: ArrayLike) -> Float
     return eps_d / np.sin(beta / 2.0)
 
 
+def _dir_ratio(d_min_m: ArrayLike, iw_m: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """``(d_min, t = I_w / (2 d_min))``, raising unless ``t < 1/sqrt(3)`` (beta_min > 0)."""
+    d = _positive(d_min_m, "d_min_m")
+    t = _positive(iw_m, "iw_m") / (2.0 * d)
+    if np.any(t >= 1.0 / _SQRT3):
+        raise ValueError(
+            "DIR needs `iw_m` / (2 `d_min_m`) < 1/sqrt(3), i.e. d_min > 0.866 I_w (beta_min > 0)"
+        )
+    return d, t
+
+
 def dir_beta_min(d_min_m: ArrayLike, iw_m: ArrayLike) -> FloatArray:
     """Eq. 7: DIR's ``beta_min = pi/3 - 2 arctan(I_w / (2 d_min))``.
 
     Needs ``I_w / (2 d_min) < 1/sqrt(3)``.
     """
-    d = _positive(d_min_m, "d_min_m")
-    iw = _positive(iw_m, "iw_m")
-    t = iw / (2.0 * d)
-    if np.any(t >= 1.0 / _SQRT3):
-        raise ValueError(
-            "DIR needs `iw_m` / (2 `d_min_m`) < 1/sqrt(3), i.e. d_min > 0.866 I_w (beta_min > 0)"
-        )
+    _, t = _dir_ratio(d_min_m, iw_m)
     return np.pi / 3.0 - 2.0 * np.arctan(t)
 
 
@@ -88,13 +93,7 @@ def dir_error_bound(
     eps_s_m: ArrayLike, altitude_m: ArrayLike, d_min_m: ArrayLike, iw_m: ArrayLike
 ) -> FloatArray:
     """Eq. 8: DIR's ``eps_L = eps_s sqrt(1 + h^2/d^2) 2 sqrt(1 + t^2) / (1 - sqrt(3) t)``."""
-    d = _positive(d_min_m, "d_min_m")
-    iw = _positive(iw_m, "iw_m")
-    t = iw / (2.0 * d)
-    if np.any(t >= 1.0 / _SQRT3):
-        raise ValueError(
-            "DIR needs `iw_m` / (2 `d_min_m`) < 1/sqrt(3), i.e. d_min > 0.866 I_w (beta_min > 0)"
-        )
+    d, t = _dir_ratio(d_min_m, iw_m)
     return ground_error(eps_s_m, altitude_m, d) * 2.0 * np.sqrt(1.0 + t * t) / (1.0 - _SQRT3 * t)
 
 

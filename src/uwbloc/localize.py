@@ -222,7 +222,7 @@ def _solve_chunk(
         xr, yr = _rbmml.rbmml(ax, ay, r)
         x1, y1 = np.where(coincident, xr, x1), np.where(coincident, yr, y1)
         x2, y2 = np.where(coincident, xr, x2), np.where(coincident, yr, y2)
-    first = _cost(ax, ay, r, w, x1, y1) <= _cost(ax, ay, r, w, x2, y2)
+    first = _newton.cost_at(ax, ay, r, w, x1, y1) <= _newton.cost_at(ax, ay, r, w, x2, y2)
     xs, ys = np.where(first, x1, x2), np.where(first, y1, y2)
     if method == "two-circle":
         return xs, ys, nit, status
@@ -243,12 +243,7 @@ def _solve_newton(
 ) -> tuple[FloatArray, FloatArray, np.ndarray, np.ndarray]:
     """Refine the best of six circle-pair candidates, and the second best where it may lie in
     another basin; the lower final cost wins (see ``_newton.SAME_BASIN_RTOL``)."""
-    xs, ys, disjoint, none = _two_circle.start_points(
-        ax,
-        ay,
-        r,
-        lambda cx, cy: np.stack([_cost(ax, ay, r, w, u, v) for u, v in zip(cx, cy, strict=True)]),
-    )
+    xs, ys, disjoint, none = _two_circle.start_points(ax, ay, r, w)
     status = status | np.where(disjoint, int(Status.CIRCLES_DISJOINT), 0)
     if np.any(none):
         status |= np.where(none, int(Status.COINCIDENT_CENTRES), 0)
@@ -293,18 +288,6 @@ def _iteration_flags(converged: np.ndarray, tol: float) -> np.ndarray:
     if tol == 0.0:
         return np.full(converged.shape, int(Status.FIXED_ITERATIONS), dtype=np.int64)
     return np.where(converged, 0, int(Status.MAX_ITERATIONS)).astype(np.int64)
-
-
-def _cost(
-    ax: FloatArray,
-    ay: FloatArray,
-    r: FloatArray,
-    w: FloatArray | None,
-    x: FloatArray,
-    y: FloatArray,
-) -> FloatArray:
-    res = np.sqrt((x - ax) ** 2 + (y - ay) ** 2) - r
-    return np.sum(res * res if w is None else w * res * res, axis=0)
 
 
 def _least_squares(
