@@ -101,11 +101,13 @@ def _evaluate(
     out[_GXX] = rowsum(uxx)
     out[_GXY] = rowsum(uxy)
     out[_GYY] = rowsum(uyy)
+    # Full Hessian: sum w [q I + (1 - q) u u^T] with q = (d - r)/d, i.e. the Gauss-Newton
+    # matrix plus sum w q [[uy^2, -ux uy], [-ux uy, ux^2]] (as ux^2 + uy^2 = 1).
     sq = rowsum(wq)
-    # Full Hessian: sum w [q I + (1 - q) u u^T], with q = (d - r)/d.
-    out[_HXX] = sq + out[_GXX] - rowsum(q * uxx)
+    q_uyy = rowsum(q * uyy)
+    out[_HXX] = out[_GXX] + q_uyy
     out[_HXY] = out[_GXY] - rowsum(q * uxy)
-    out[_HYY] = sq + out[_GYY] - rowsum(q * uyy)
+    out[_HYY] = out[_GYY] + sq - q_uyy
     return out
 
 

@@ -13,6 +13,8 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numpy as np
+
 from uwbloc._newton import (
     _ACCEPT_RTOL,
     _MIN_DISTANCE_M,
@@ -31,7 +33,7 @@ Point = tuple[float, float]
 def _evaluate(
     ax: list[float], ay: list[float], r: list[float], x: float, y: float
 ) -> tuple[float, ...]:
-    cost = gx = gy = gxx = gxy = gyy = sq = qxx = qxy = qyy = 0.0
+    cost = gx = gy = gxx = gxy = gyy = sq = qxy = qyy = 0.0
     for axi, ayi, ri in zip(ax, ay, r, strict=True):
         dx = x - axi
         dy = y - ayi
@@ -51,15 +53,19 @@ def _evaluate(
         gxy += uxy
         gyy += uyy
         sq += q
-        qxx += q * uxx
         qxy += q * uxy
         qyy += q * uyy
-    return cost, gx, gy, sq + gxx - qxx, gxy - qxy, sq + gyy - qyy, gxx, gxy, gyy
+    # As _newton._evaluate: H = Gauss-Newton + sum q [[uy^2, -ux uy], [-ux uy, ux^2]].
+    return cost, gx, gy, gxx + qyy, gxy - qxy, gyy + sq - qyy, gxx, gxy, gyy
 
 
-def _cost(ax: list[float], ay: list[float], r: list[float], x: float, y: float) -> float:
+def _cost(
+    ax: list[float], ay: list[float], r: list[float], x: float, y: float, skip: tuple[int, ...] = ()
+) -> float:
     total = 0.0
-    for axi, ayi, ri in zip(ax, ay, r, strict=True):
+    for k, (axi, ayi, ri) in enumerate(zip(ax, ay, r, strict=True)):
+        if k in skip:
+            continue
         res = math.sqrt((x - axi) ** 2 + (y - ayi) ** 2) - ri
         total += res * res
     return total
@@ -152,15 +158,22 @@ def solve_single(
     caller's frame and ``fisher = (jxx, jxy, jyy)`` the Fisher information for unit sigma.
     """
     try:
-        pts = anchors.tolist() if hasattr(anchors, "tolist") else [list(p) for p in anchors]
-        rr = ranges.tolist() if hasattr(ranges, "tolist") else list(ranges)
-        n = len(rr)
-        if n < 3 or len(pts) != n:
-            return None
-        xs = [float(x) for x, _ in pts]
-        ys = [float(y) for _, y in pts]
-        rr = [float(v) for v in rr]
+        if isinstance(anchors, np.ndarray) and anchors.dtype == np.float64:
+            if anchors.ndim != 2 or anchors.shape[1] != 2:
+                return None
+            flat = anchors.ravel().tolist()
+            xs, ys = flat[0::2], flat[1::2]
+        else:
+            pts = [tuple(p) for p in anchors]
+            if any(len(p) != 2 for p in pts):
+                return None
+            xs = [float(p[0]) for p in pts]
+            ys = [float(p[1]) for p in pts]
+        rr = [float(v) for v in (ranges.tolist() if hasattr(ranges, "tolist") else ranges)]
     except (TypeError, ValueError, IndexError):
+        return None
+    n = len(rr)
+    if n < 3 or len(xs) != n:
         return None
     # NaN/inf anywhere survives the sum; the batch path then reports exactly what is wrong.
     if not math.isfinite(sum(xs) + sum(ys) + sum(rr)) or min(rr) < 0:
@@ -169,9 +182,12 @@ def solve_single(
     cy = sum(ys) / n
     ax = [v - cx for v in xs]
     ay = [v - cy for v in ys]
-    sxx = sum(v * v for v in ax) / n
-    sxy = sum(u * v for u, v in zip(ax, ay, strict=True)) / n
-    syy = sum(v * v for v in ay) / n
+    sxx = sxy = syy = 0.0
+    for u, v in zip(ax, ay, strict=True):
+        sxx += u * u
+        sxy += u * v
+        syy += v * v
+    sxx, sxy, syy = sxx / n, sxy / n, syy / n
     mean = 0.5 * (sxx + syy)
     spread = math.sqrt(0.25 * (sxx - syy) ** 2 + sxy * sxy)
     largest = mean + spread
@@ -194,8 +210,10 @@ def solve_single(
         for k, (i, j) in enumerate(START_PAIRS):
             pair = _pair_candidates(ax, ay, rr, i, j)
             if pair is not None:
+                # An intersection point fits circles i and j exactly: only the others cost.
+                skip = () if pair[2] else (i, j)
                 for m, point in enumerate(pair[:2]):
-                    found.append((_cost(ax, ay, rr, *point), 2 * k + m, point, pair[2]))
+                    found.append((_cost(ax, ay, rr, *point, skip), 2 * k + m, point, pair[2]))
         if not found:
             return None
         found.sort(key=lambda item: (item[0], item[1]))

@@ -97,6 +97,23 @@ def localize(
     >>> bool(res.success)
     True
     """
+    # Fast path: one problem, plain arguments (checked here by type, cheaply); anything else,
+    # and anything the float path declines, goes through the full checks below.
+    if (
+        (method == "newton" or method == "paper")
+        and sigma_m is None
+        and x0_m is None
+        and (invalid == "auto" or invalid == "raise")
+        and type(max_iterations) is int
+        and max_iterations >= 1
+        and (tol_m is None or (type(tol_m) is float and 0.0 <= tol_m < math.inf))
+        and np.ndim(ranges_m) == 1
+    ):
+        tol = (0.0 if method == "paper" else DEFAULT_TOL_M) if tol_m is None else tol_m
+        single = _scalar.solve_single(anchors_m, ranges_m, method, max_iterations, tol)
+        if single is not None:
+            return _single_result(single, method)
+
     if not isinstance(method, str):
         raise TypeError(f"`method` must be a str, got {type(method).__name__}")
     check_choice(method, "method", METHODS)
@@ -105,20 +122,9 @@ def localize(
     tol = (0.0 if method == "paper" else DEFAULT_TOL_M) if tol_m is None else tol_m
     if isinstance(tol, bool) or not isinstance(tol, int | float | np.floating):
         raise TypeError(f"`tol_m` must be a number, got {type(tol).__name__}")
-    if not np.isfinite(tol) or tol < 0:
+    if not math.isfinite(tol) or tol < 0:
         raise ValueError(f"`tol_m` must be finite and >= 0, got {tol}")
     tol = float(tol)
-
-    if (
-        method in ("newton", "paper")
-        and sigma_m is None
-        and x0_m is None
-        and invalid != "flag"
-        and np.ndim(ranges_m) == 1
-    ):
-        single = _scalar.solve_single(anchors_m, ranges_m, method, max_iterations, tol)
-        if single is not None:
-            return _single_result(single, method)
 
     batch = prepare(
         anchors_m, ranges_m, sigma_m, invalid=invalid, default_sigma_m=DEFAULT_RANGE_SIGMA_M
@@ -340,17 +346,21 @@ def _single_result(single: tuple[Any, ...], method: str) -> LocalizationResult:
     var = DEFAULT_RANGE_SIGMA_M * DEFAULT_RANGE_SIGMA_M
     det = jxx * jyy - jxy * jxy
     if det <= _SINGULAR_RTOL * (jxx + jyy) ** 2:
-        cov = np.full((2, 2), np.inf)
+        cxx = cxy = cyy = math.inf
     else:
         scale = var / det
-        cov = np.array([[jyy * scale, -jxy * scale], [-jxy * scale, jxx * scale]])
+        cxx, cxy, cyy = jyy * scale, -jxy * scale, jxx * scale
+    # One allocation for every float field; the fields are views of it.
+    n = len(residuals)
+    flat = np.array([px, py, cost, cxx, cxy, cxy, cyy, math.sqrt(cxx + cyy), *residuals])
+    ints = np.array([nit, status], dtype=np.int64)
     return LocalizationResult(
-        position_m=np.array((px, py)),
-        cost=np.array(cost),
-        residuals_m=np.array(residuals),
-        nit=np.array(nit, dtype=np.int64),
-        status=np.array(status, dtype=np.int64),
-        covariance_m2=cov,
-        crlb_m=np.array(math.sqrt(cov[0, 0] + cov[1, 1])),
+        position_m=flat[0:2],
+        cost=flat[2, ...],
+        residuals_m=flat[8 : 8 + n],
+        nit=ints[0, ...],
+        status=ints[1, ...],
+        covariance_m2=flat[3:7].reshape(2, 2),
+        crlb_m=flat[7, ...],
         method=method,
     )
