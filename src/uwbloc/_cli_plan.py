@@ -77,9 +77,9 @@ def register(sub: Any) -> None:
     p.add_argument("--d-min", type=float, default=None, help="DIR/OMNI: d_min [m] instead")
     p.add_argument(
         "--tsp",
-        default="numpy",
+        default="auto",
         choices=("auto", "numpy", "fast-tsp", "nearest"),
-        help="SHORT's TSP solver",
+        help="SHORT's TSP solver (auto: fast-tsp when installed, else numpy)",
     )
     p.add_argument("--hilbert-level", type=int, default=3)
     p.add_argument("--out", default="uwbloc-out", help="directory for the CSV and PNG")

@@ -11,16 +11,11 @@ from typing import Any
 from uwbloc._cli_common import print_json
 from uwbloc.experiment_result import ExperimentResult
 from uwbloc.paper_experiments import EXPERIMENTS
+from uwbloc.survey_experiments import SURVEY_EXPERIMENTS
 
 
 def _registry() -> dict[str, Any]:
-    registry: dict[str, Any] = dict(EXPERIMENTS)
-    try:
-        from uwbloc.survey_experiments import SURVEY_EXPERIMENTS
-    except ImportError:  # pragma: no cover - the survey module is always shipped
-        return registry
-    registry.update(SURVEY_EXPERIMENTS)
-    return registry
+    return {**EXPERIMENTS, **SURVEY_EXPERIMENTS}
 
 
 def _print_result(result: ExperimentResult, elapsed_s: float) -> None:

@@ -12,8 +12,10 @@ Two solvers:
 * ``"nearest"``: the nearest-neighbour tour alone (from point 0 or ``start``), the classic
   baseline; the survey's SHORT path lengths match it (see ``docs/paper-readings.md``).
 
-``"auto"`` picks fast-tsp when installed, else numpy. An open path (free ends) is solved as a
-closed tour with a dummy city at distance 0 from every other.
+``"auto"`` picks fast-tsp when installed, else numpy. The planners and experiments default to
+``"numpy"`` so that their results are reproducible; ``uwbloc plan`` defaults to ``"auto"``.
+An open path (free ends) is solved as a closed tour with a dummy city at distance 0 from every
+other.
 """
 
 from __future__ import annotations
