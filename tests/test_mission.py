@@ -139,3 +139,20 @@ def test_mission_is_reproducible():
     b = run_mission(MissionConfig(n_nodes=3), rng=11)
     assert [n.estimated_position_m for n in a.nodes] == [n.estimated_position_m for n in b.nodes]
     assert a.duration_s == b.duration_s
+
+
+def test_only_the_addressed_node_wakes():
+    from uwbloc.mission import _Mission
+    from uwbloc.wakeup_radio import Opcode
+
+    config = MissionConfig(n_nodes=0, node_positions_m=((10.0, 0.0), (11.0, 0.0)))
+    mission = _Mission(config, np.random.default_rng(0))
+    mission.drone.move_to(np.array([10.0, 5.0]))  # both nodes within wake-up range
+    first, second = mission.nodes
+
+    def script():
+        yield from mission.beacon(first, Opcode.RANGE, 1)
+        yield mission.env.timeout(1.0)
+
+    mission.env.run(until=mission.env.process(script()))
+    assert first.fsm.history and not second.fsm.history

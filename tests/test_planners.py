@@ -132,3 +132,16 @@ def test_mission_is_reproducible():
     a = evaluate_mission("omni", deployment, rng=3)
     b = evaluate_mission("omni", deployment, rng=3)
     np.testing.assert_array_equal(a.errors_m, b.errors_m)
+
+
+def test_beacon_times_and_public_selection():
+    from uwbloc.mission_evaluation import select_waypoints
+
+    plan = plan_for("dir", SCENARIO)
+    times = plan.arrival_times_s(3.0)
+    assert times[0] == 0.0 and np.all(np.diff(times) > 0)
+    assert times[-1] == pytest.approx(plan.length_m / 3.0)
+    deployment = Deployment.uniform(SCENARIO, 50, rng=1)
+    selection, measured = select_waypoints("dir", plan, deployment, rng=2)
+    assert selection.index.shape == (50, 3) and measured.shape == (plan.n_waypoints, 50)
+    assert selection.valid.all()

@@ -75,6 +75,28 @@ class FlightPlan:
     def n_waypoints(self) -> int:
         return int(self.waypoints_m.shape[0])
 
+    def arrival_times_s(self, speed_m_s: float) -> FloatArray:
+        """When the drone, flying the path at ``speed_m_s``, sends each beacon (W,)."""
+        speed = check_positive_scalar(speed_m_s, "speed_m_s")
+        seg = np.linalg.norm(np.diff(self.path_m, axis=0), axis=1)
+        cum = np.concatenate([[0.0], np.cumsum(seg)])
+        # Arc length of each way-point: its position along the first segment it lies on.
+        along = np.empty(self.n_waypoints)
+        start = 0
+        for k, w in enumerate(self.waypoints_m):
+            for s in range(start, len(seg)):
+                a, b = self.path_m[s], self.path_m[s + 1]
+                length = seg[s]
+                t = 0.0 if length == 0 else float(np.dot(w - a, b - a) / length**2)
+                off = np.linalg.norm(a + np.clip(t, 0, 1) * (b - a) - w)
+                if off <= 1e-6 * max(length, 1.0) and -1e-9 <= t <= 1 + 1e-9:
+                    along[k] = cum[s] + np.clip(t, 0, 1) * length
+                    start = s
+                    break
+            else:
+                raise ValueError(f"way-point {k} does not lie on the path")
+        return along / speed
+
     def summary(self) -> dict[str, Any]:
         """The plan's headline numbers (what ``uwbloc plan --json`` prints)."""
         return {

@@ -51,6 +51,7 @@ __all__ = [
     "evaluate_missions",
     "plan_for",
     "resolve_d_min",
+    "select_waypoints",
 ]
 
 PLANNERS = ("short", "dir", "omni", "scan", "double-scan", "hilbert", "s-curves", "lmat")
@@ -158,6 +159,29 @@ class MissionResult:
             "min_distance_m": self.min_distance_m,
             "min_beta_deg": float(np.degrees(self.min_beta_rad)),
         }
+
+
+def select_waypoints(
+    planner: str,
+    plan: FlightPlan,
+    deployment: Deployment,
+    *,
+    variant: str = "base",
+    rng: RngLike = None,
+) -> tuple[Selection, FloatArray]:
+    """The way-points each sensor of ``deployment`` uses (and the measured distances).
+
+    Returns the :class:`~uwbloc.sensor_selection.Selection` (indices into
+    ``plan.waypoints_m``, -1 where missing) and the measured ground distances (W, n).
+    """
+    check_choice(planner, "planner", PLANNERS)
+    check_choice(variant, "variant", VARIANTS)
+    gen = as_generator(rng)
+    everyone = slice(None)
+    true_m = deployment.ground_distances(plan.waypoints_m, everyone)
+    measured = deployment.measure(true_m, gen)
+    selection = _select(planner, variant, plan, deployment, deployment.sensors_m, true_m, measured)
+    return selection, measured
 
 
 def _select(
