@@ -38,7 +38,7 @@ _RIDGE_RTOL = 1e-12
 # A trial may exceed the current cost by this rounding allowance and still be accepted.
 _ACCEPT_RTOL = 1.0 + 1e-13
 # Compact the working set once this share of its problems has converged.
-_COMPACT_SHARE = 0.25
+_COMPACT_SHARE = 0.5
 # A second start closer than this fraction of the smallest range to the first start's minimum
 # lies in that minimum's basin (the cost bends on the scale of the range circles), so refining
 # it again would only find the same point. Over 4e5 random problems the closest second start

@@ -88,8 +88,12 @@ def start_points(
     coincident_all = np.repeat(np.stack(coincident_rows), 2, axis=0)
     costs = np.stack([cost_at(ax, ay, r, w, x, y) for x, y in zip(x_all, y_all, strict=True)])
     cost = np.where(coincident_all, np.inf, costs)
-    order = np.argsort(cost, axis=0, kind="stable")[:2]
+    # The two lowest of six rows: two argmins (first index on ties, like a stable sort).
     cols = np.arange(r.shape[1])
+    first = np.argmin(cost, axis=0)
+    masked = cost.copy()
+    masked[first, cols] = np.inf
+    order = np.stack([first, np.argmin(masked, axis=0)])
     best_pair = order[0] // 2
     disjoint = np.stack(disjoint_rows)[best_pair, cols]
     none = np.all(coincident_all, axis=0)
