@@ -67,6 +67,10 @@ def main() -> None:
         )
 
     anchors, ranges = problems.anchors_m[0], problems.ranges_m[0]
+    from uwbloc import _scalar
+
+    kind = "numba-compiled" if _scalar.COMPILED else "pure Python (no numba)"
+    print(f"single-problem kernels: {kind}")
     for method in ("newton", "paper"):
         n = 20000
         best = (

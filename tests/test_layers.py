@@ -11,7 +11,15 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "uwbloc"
 LAYERS = {
     0: {"_validation", "montecarlo"},  # foundation: argument checks, seeded sweeps
     1: {"waypoints", "cost", "uncertainty", "result", "synthetic", "waypoint_io"},
-    2: {"_problem", "_rbmml", "_two_circle", "_newton", "_scalar", "localize", "grid_search"},
+    2: {
+        "_problem",
+        "_rbmml",
+        "_two_circle",
+        "_newton",
+        "_scalar",
+        "multilateration",
+        "grid_search",
+    },
     3: {
         "flight_policy",
         "error_bounds",

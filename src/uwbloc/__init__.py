@@ -7,7 +7,7 @@ Pinotti (2018), batch first and in SI units. Start with :func:`localize`.
 from uwbloc import synthetic
 from uwbloc.cost import range_cost, range_cost_gradient, range_cost_hessian, range_residuals
 from uwbloc.grid_search import GridSearchResult, grid_search_minimum
-from uwbloc.localize import DEFAULT_MAX_ITERATIONS, DEFAULT_TOL_M, METHODS, localize
+from uwbloc.multilateration import DEFAULT_MAX_ITERATIONS, DEFAULT_TOL_M, METHODS, localize
 from uwbloc.result import FAILURE_FLAGS, LocalizationResult, Status, status_message
 from uwbloc.synthetic import SyntheticProblems, noisy_ranges, random_problems
 from uwbloc.uncertainty import (

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from uwbloc._cli_common import print_json
-from uwbloc.localize import METHODS, localize
+from uwbloc.multilateration import METHODS, localize
 from uwbloc.uncertainty import error_ellipse
 from uwbloc.waypoint_io import read_waypoints_csv
 

@@ -1,17 +1,23 @@
-"""Plain-float fast path for one 2-D problem with the "newton" and "paper" methods.
+"""Fast path for one 2-D problem with the "newton" and "paper" methods.
 
 A single problem is the common call on a drone (one node, a few way-points); in numpy it would
 pay microseconds of per-call overhead for arrays of three elements. This module repeats the
-batch algorithm of :mod:`uwbloc._two_circle` and :mod:`uwbloc._newton` with Python floats,
-constant for constant, and returns ``None`` for anything unusual (invalid values, coincident
-first way-points, degenerate geometry) so the caller takes the batch path, which handles and
-reports those. ``tests/test_localize.py`` checks that both paths agree.
+batch algorithm of :mod:`uwbloc._two_circle` and :mod:`uwbloc._newton` on scalars, constant for
+constant, and defers (returns ``None``) on anything unusual - invalid values, coincident
+way-points, degenerate geometry - so the caller takes the batch path, which handles and reports
+those. ``tests/test_multilateration.py`` checks that both paths agree.
+
+The kernels are written with index loops over plain scalars, so the same source runs as Python
+(on lists of floats) or, when the optional ``numba`` package is installed (``uwbloc[fast]``),
+compiled (on float64 arrays). Set ``UWBLOC_NO_NUMBA=1`` to force the Python version.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Any
+import os
+from collections.abc import Callable
+from typing import Any, TypeVar, cast
 
 import numpy as np
 
@@ -24,74 +30,106 @@ from uwbloc._newton import (
     TIE_RTOL,
 )
 from uwbloc._problem import COLLINEAR_RTOL, DEGENERATE_RTOL
-from uwbloc._two_circle import COINCIDENT_RTOL, START_PAIRS
+from uwbloc._two_circle import COINCIDENT_RTOL
 from uwbloc.result import Status
+from uwbloc.uncertainty import _SINGULAR_RTOL
 
-Point = tuple[float, float]
+F = TypeVar("F", bound=Callable[..., Any])
 
 
-def _evaluate(
-    ax: list[float], ay: list[float], r: list[float], x: float, y: float
-) -> tuple[float, ...]:
+def _load_jit() -> Callable[[F], F] | None:
+    if os.environ.get("UWBLOC_NO_NUMBA"):
+        return None
+    try:
+        import numba
+    except ImportError:
+        return None
+    jit: Any = numba.njit(cache=True)
+    return cast(Callable[[F], F], jit)
+
+
+_JIT = _load_jit()
+#: True when the kernels below are compiled with numba.
+COMPILED = _JIT is not None
+
+
+def _kernel(function: F) -> F:
+    return function if _JIT is None else _JIT(function)
+
+
+_COLLINEAR = int(Status.COLLINEAR)
+_DISJOINT = int(Status.CIRCLES_DISJOINT)
+_FIXED = int(Status.FIXED_ITERATIONS)
+_MAX_IT = int(Status.MAX_ITERATIONS)
+# Circle pairs of _two_circle.START_PAIRS, unrolled for the kernels.
+_PAIR_I = (0, 0, 1)
+_PAIR_J = (1, 2, 2)
+
+
+if COMPILED:
+
+    @_kernel
+    def _buffer(n: int, value: float) -> Any:
+        """A small scratch buffer: an array when compiled, a list in Python."""
+        return np.full(n, value)
+
+else:
+
+    def _buffer(n: int, value: float) -> Any:
+        return [value] * n
+
+
+@_kernel
+def _evaluate(ax: Any, ay: Any, r: Any, n: int, x: float, y: float) -> tuple[float, ...]:
+    """As ``_newton._evaluate`` for one problem: cost, gradient, Hessian, Gauss-Newton matrix."""
     cost = gx = gy = gxx = gxy = gyy = sq = qxy = qyy = 0.0
-    for axi, ayi, ri in zip(ax, ay, r, strict=True):
-        dx = x - axi
-        dy = y - ayi
+    for k in range(n):
+        dx = x - ax[k]
+        dy = y - ay[k]
         d = math.sqrt(dx * dx + dy * dy)
         inv = 1.0 / (d if d > _MIN_DISTANCE_M else _MIN_DISTANCE_M)
         ux = dx * inv
         uy = dy * inv
-        res = d - ri
+        res = d - r[k]
         q = res * inv
         cost += res * res
         gx += res * ux
         gy += res * uy
-        uxx = ux * ux
         uxy = ux * uy
         uyy = uy * uy
-        gxx += uxx
+        gxx += ux * ux
         gxy += uxy
         gyy += uyy
         sq += q
         qxy += q * uxy
         qyy += q * uyy
-    # As _newton._evaluate: H = Gauss-Newton + sum q [[uy^2, -ux uy], [-ux uy, ux^2]].
+    # H = Gauss-Newton + sum q [[uy^2, -ux uy], [-ux uy, ux^2]], as in _newton._evaluate.
     return cost, gx, gy, gxx + qyy, gxy - qxy, gyy + sq - qyy, gxx, gxy, gyy
 
 
-def _cost(
-    ax: list[float], ay: list[float], r: list[float], x: float, y: float, skip: tuple[int, ...] = ()
-) -> float:
-    total = 0.0
-    for k, (axi, ayi, ri) in enumerate(zip(ax, ay, r, strict=True)):
-        if k in skip:
-            continue
-        res = math.sqrt((x - axi) ** 2 + (y - ayi) ** 2) - ri
-        total += res * res
-    return total
-
-
+@_kernel
 def _refine(
-    ax: list[float],
-    ay: list[float],
-    r: list[float],
+    ax: Any,
+    ay: Any,
+    r: Any,
+    n: int,
     x: float,
     y: float,
     max_iterations: int,
     tol_m: float,
     damped: bool,
 ) -> tuple[float, float, float, int, bool]:
-    """Same loop as ``_newton.refine``: step, stop if short, else evaluate and accept."""
-    n = float(len(r))
-    ridge = _RIDGE_RTOL * n
-    cost, gx, gy, hxx, hxy, hyy, gxx, gxy, gyy = _evaluate(ax, ay, r, x, y)
+    """The loop of ``_newton.refine``: step, stop if short, else evaluate and accept."""
+    wsum = float(n)
+    ridge = _RIDGE_RTOL * wsum
+    cost, gx, gy, hxx, hxy, hyy, gxx, gxy, gyy = _evaluate(ax, ay, r, n, x, y)
     scale = 1.0
     nit = 0
     tol2 = tol_m * tol_m
     for iteration in range(max_iterations + 1):
         mean = 0.5 * (hxx + hyy)
         smallest = mean - math.sqrt(0.25 * (hxx - hyy) ** 2 + hxy * hxy)
-        if smallest > _PD_RTOL * n:
+        if smallest > _PD_RTOL * wsum:
             a, b, c = hxx + ridge, hxy, hyy + ridge
         else:
             a, b, c = gxx + ridge, gxy, gyy + ridge
@@ -100,38 +138,48 @@ def _refine(
             sx = -(c * gx - b * gy) / det
             sy = -(a * gy - b * gx) / det
         else:
-            sx = sy = 0.0
+            sx = 0.0
+            sy = 0.0
         if sx * sx + sy * sy <= tol2:
             return x + sx, y + sy, cost, nit, True
         if iteration == max_iterations:
             break
         if damped:
-            sx, sy = scale * sx, scale * sy
-        trial = _evaluate(ax, ay, r, x + sx, y + sy)
+            sx *= scale
+            sy *= scale
+        t_cost, t_gx, t_gy, t_hxx, t_hxy, t_hyy, t_gxx, t_gxy, t_gyy = _evaluate(
+            ax, ay, r, n, x + sx, y + sy
+        )
         nit += 1
         if damped:
-            accept = trial[0] <= cost * _ACCEPT_RTOL
+            accept = t_cost <= cost * _ACCEPT_RTOL
             scale = min(2.0 * scale, 1.0) if accept else 0.25 * scale
             if not accept and sx * sx + sy * sy <= tol2:
                 return x, y, cost, nit, True
         else:
-            accept = math.isfinite(trial[0])
+            accept = math.isfinite(t_cost)
         if accept:
-            x, y = x + sx, y + sy
-            cost, gx, gy, hxx, hxy, hyy, gxx, gxy, gyy = trial
+            x += sx
+            y += sy
+            cost, gx, gy, hxx, hxy, hyy = t_cost, t_gx, t_gy, t_hxx, t_hxy, t_hyy
+            gxx, gxy, gyy = t_gxx, t_gxy, t_gyy
     return x, y, cost, nit, False
 
 
-def _pair_candidates(
-    ax: list[float], ay: list[float], r: list[float], i: int, j: int
-) -> tuple[Point, Point, bool] | None:
-    """Intersections of circles i and j (see ``_two_circle.candidates``); None if coincident."""
-    r1, r2 = r[i], r[j]
-    dx, dy = ax[j] - ax[i], ay[j] - ay[i]
+@_kernel
+def _pair(
+    ax: Any, ay: Any, r: Any, i: int, j: int
+) -> tuple[bool, float, float, float, float, bool]:
+    """Intersections of circles i and j (``_two_circle.candidates``); ok False if coincident."""
+    r1 = r[i]
+    r2 = r[j]
+    dx = ax[j] - ax[i]
+    dy = ay[j] - ay[i]
     d = math.sqrt(dx * dx + dy * dy)
     if d <= COINCIDENT_RTOL * (r1 + r2 + 1.0):
-        return None
-    ex, ey = dx / d, dy / d
+        return False, 0.0, 0.0, 0.0, 0.0, False
+    ex = dx / d
+    ey = dy / d
     along = (r1 * r1 - r2 * r2 + d * d) / (2.0 * d)
     h2 = r1 * r1 - along * along
     disjoint = h2 < 0.0
@@ -144,14 +192,158 @@ def _pair_candidates(
             t = -0.5 * (r1 + r2 - d)
         h = 0.0
     else:
-        t, h = along, math.sqrt(h2)
-    mx, my = ax[i] + t * ex, ay[i] + t * ey
-    return (mx - h * ey, my + h * ex), (mx + h * ey, my - h * ex), disjoint
+        t = along
+        h = math.sqrt(h2)
+    mx = ax[i] + t * ex
+    my = ay[i] + t * ey
+    return True, mx - h * ey, my + h * ex, mx + h * ey, my - h * ex, disjoint
+
+
+@_kernel
+def _cost(ax: Any, ay: Any, r: Any, n: int, x: float, y: float, skip_i: int, skip_j: int) -> float:
+    """Eq. 2 cost, leaving out circles ``skip_i`` and ``skip_j`` (-1: none)."""
+    total = 0.0
+    for k in range(n):
+        if k == skip_i or k == skip_j:
+            continue
+        dx = x - ax[k]
+        dy = y - ay[k]
+        res = math.sqrt(dx * dx + dy * dy) - r[k]
+        total += res * res
+    return total
+
+
+@_kernel
+def _solve(
+    xs: Any,
+    ys: Any,
+    rr: Any,
+    residuals: Any,
+    n: int,
+    paper: bool,
+    max_iterations: int,
+    tol_m: float,
+) -> tuple[bool, float, float, float, int, int, float, float, float]:
+    """The whole single-problem pipeline; returns ``ok`` False to defer to the batch path.
+
+    Writes the residuals into ``residuals`` and returns
+    ``(ok, x, y, cost, nit, status, jxx, jxy, jyy)``.
+    """
+    total = 0.0
+    rmin = math.inf
+    rmax = 0.0
+    for k in range(n):
+        total += xs[k] + ys[k] + rr[k]
+        rmin = min(rmin, rr[k])
+        rmax = max(rmax, rr[k])
+    # NaN/inf anywhere survives the sum; the batch path then reports exactly what is wrong.
+    if not math.isfinite(total) or rmin < 0:
+        return False, 0.0, 0.0, 0.0, 0, 0, 0.0, 0.0, 0.0
+    cx = 0.0
+    cy = 0.0
+    for k in range(n):
+        cx += xs[k]
+        cy += ys[k]
+    cx /= n
+    cy /= n
+    # Centre in place (the caller's buffers are copies), as _problem.Batch.chunk does.
+    ax = xs
+    ay = ys
+    sxx = sxy = syy = 0.0
+    for k in range(n):
+        ax[k] = xs[k] - cx
+        ay[k] = ys[k] - cy
+        sxx += ax[k] * ax[k]
+        sxy += ax[k] * ay[k]
+        syy += ay[k] * ay[k]
+    sxx /= n
+    sxy /= n
+    syy /= n
+    mean = 0.5 * (sxx + syy)
+    spread = math.sqrt(0.25 * (sxx - syy) ** 2 + sxy * sxy)
+    largest = mean + spread
+    if largest <= DEGENERATE_RTOL * (rmax * rmax + 1.0):
+        return False, 0.0, 0.0, 0.0, 0, 0, 0.0, 0.0, 0.0
+    status = _COLLINEAR if max(mean - spread, 0.0) <= COLLINEAR_RTOL * largest else 0
+
+    if paper:
+        ok, x1, y1, x2, y2, disjoint = _pair(ax, ay, rr, 0, 1)
+        if not ok:
+            return False, 0.0, 0.0, 0.0, 0, 0, 0.0, 0.0, 0.0
+        if disjoint:
+            status |= _DISJOINT
+        if _cost(ax, ay, rr, n, x1, y1, -1, -1) <= _cost(ax, ay, rr, n, x2, y2, -1, -1):
+            x, y, cost, nit, converged = _refine(
+                ax, ay, rr, n, x1, y1, max_iterations, tol_m, False
+            )
+        else:
+            x, y, cost, nit, converged = _refine(
+                ax, ay, rr, n, x2, y2, max_iterations, tol_m, False
+            )
+    else:
+        # As _two_circle.start_points: six candidates, the lowest two (first index on ties).
+        cand_x = _buffer(6, 0.0)
+        cand_y = _buffer(6, 0.0)
+        cand_cost = _buffer(6, math.inf)
+        cand_disjoint = _buffer(6, 0.0)  # 1.0 where the pair's circles miss each other
+        for p in range(3):
+            i = _PAIR_I[p]
+            j = _PAIR_J[p]
+            ok, x1, y1, x2, y2, disjoint = _pair(ax, ay, rr, i, j)
+            if ok:
+                # An intersection point fits circles i and j exactly: only the others cost.
+                si = -1 if disjoint else i
+                sj = -1 if disjoint else j
+                cand_x[2 * p], cand_y[2 * p] = x1, y1
+                cand_x[2 * p + 1], cand_y[2 * p + 1] = x2, y2
+                cand_cost[2 * p] = _cost(ax, ay, rr, n, x1, y1, si, sj)
+                cand_cost[2 * p + 1] = _cost(ax, ay, rr, n, x2, y2, si, sj)
+                cand_disjoint[2 * p] = 1.0 if disjoint else 0.0
+                cand_disjoint[2 * p + 1] = 1.0 if disjoint else 0.0
+        first = 0
+        for k in range(1, 6):
+            if cand_cost[k] < cand_cost[first]:
+                first = k
+        if not math.isfinite(cand_cost[first]):
+            return False, 0.0, 0.0, 0.0, 0, 0, 0.0, 0.0, 0.0
+        second = 1 if first == 0 else 0
+        for k in range(6):
+            if k != first and cand_cost[k] < cand_cost[second]:
+                second = k
+        if cand_disjoint[first] > 0.0:
+            status |= _DISJOINT
+        x, y, cost, nit, converged = _refine(
+            ax, ay, rr, n, cand_x[first], cand_y[first], max_iterations, tol_m, True
+        )
+        sx = cand_x[second]
+        sy = cand_y[second]
+        if math.hypot(sx - x, sy - y) >= SAME_BASIN_RTOL * rmin:
+            x2, y2, cost2, nit2, conv2 = _refine(ax, ay, rr, n, sx, sy, max_iterations, tol_m, True)
+            tie = abs(cost2 - cost) <= TIE_RTOL * (cost + cost2) + 1e-300
+            if (conv2 and not converged) if tie else cost2 < cost:
+                x, y, cost, nit, converged = x2, y2, cost2, nit2, conv2
+    if tol_m == 0.0:
+        status |= _FIXED
+    elif not converged:
+        status |= _MAX_IT
+    jxx = jxy = jyy = 0.0  # Fisher information for unit sigma (uncertainty.py)
+    for k in range(n):
+        ox = x - ax[k]
+        oy = y - ay[k]
+        dist = math.sqrt(ox * ox + oy * oy)
+        residuals[k] = dist - rr[k]
+        if dist > 0.0:
+            ux = ox / dist
+            uy = oy / dist
+            jxx += ux * ux
+            jxy += ux * uy
+            jyy += uy * uy
+    return True, x + cx, y + cy, cost, nit, status, jxx, jxy, jyy
 
 
 def solve_single(
     anchors: Any, ranges: Any, method: str, max_iterations: int, tol_m: float
-) -> tuple[Point, float, list[float], int, int, tuple[float, float, float]] | None:
+) -> tuple[tuple[float, float], float, Any, int, int, tuple[float, float, float]] | None:
     """Solve one problem, or return None to defer to the batch path.
 
     Returns ``(position, cost, residuals, nit, status, fisher)`` with the position in the
@@ -161,86 +353,136 @@ def solve_single(
         if isinstance(anchors, np.ndarray) and anchors.dtype == np.float64:
             if anchors.ndim != 2 or anchors.shape[1] != 2:
                 return None
-            flat = anchors.ravel().tolist()
-            xs, ys = flat[0::2], flat[1::2]
+            xs_a, ys_a = anchors[:, 0], anchors[:, 1]
         else:
-            pts = [tuple(p) for p in anchors]
-            if any(len(p) != 2 for p in pts):
+            pts = np.asarray(anchors, dtype=np.float64)
+            if pts.ndim != 2 or pts.shape[1] != 2:
                 return None
-            xs = [float(p[0]) for p in pts]
-            ys = [float(p[1]) for p in pts]
-        rr = [float(v) for v in (ranges.tolist() if hasattr(ranges, "tolist") else ranges)]
-    except (TypeError, ValueError, IndexError):
+            xs_a, ys_a = pts[:, 0], pts[:, 1]
+        rr_a = np.asarray(ranges, dtype=np.float64)
+    except (TypeError, ValueError):
         return None
-    n = len(rr)
-    if n < 3 or len(xs) != n:
+    n = rr_a.shape[0]
+    if n < 3 or xs_a.shape[0] != n or rr_a.ndim != 1:
         return None
-    # NaN/inf anywhere survives the sum; the batch path then reports exactly what is wrong.
-    if not math.isfinite(sum(xs) + sum(ys) + sum(rr)) or min(rr) < 0:
-        return None
-    cx = sum(xs) / n
-    cy = sum(ys) / n
-    ax = [v - cx for v in xs]
-    ay = [v - cy for v in ys]
-    sxx = sxy = syy = 0.0
-    for u, v in zip(ax, ay, strict=True):
-        sxx += u * u
-        sxy += u * v
-        syy += v * v
-    sxx, sxy, syy = sxx / n, sxy / n, syy / n
-    mean = 0.5 * (sxx + syy)
-    spread = math.sqrt(0.25 * (sxx - syy) ** 2 + sxy * sxy)
-    largest = mean + spread
-    if largest <= DEGENERATE_RTOL * (max(rr) ** 2 + 1.0):
-        return None
-    status = int(Status.COLLINEAR) if max(mean - spread, 0.0) <= COLLINEAR_RTOL * largest else 0
-
-    if method == "paper":
-        pair = _pair_candidates(ax, ay, rr, 0, 1)
-        if pair is None:
-            return None
-        c1, c2, disjoint = pair
-        if disjoint:
-            status |= int(Status.CIRCLES_DISJOINT)
-        start = c1 if _evaluate(ax, ay, rr, *c1)[0] <= _evaluate(ax, ay, rr, *c2)[0] else c2
-        best = _refine(ax, ay, rr, *start, max_iterations, tol_m, damped=False)
+    if COMPILED:
+        xs, ys, rr = xs_a.copy(), ys_a.copy(), rr_a.copy()
+        residuals: Any = np.empty(n)
     else:
-        # As _two_circle.start_points and localize._solve_newton.
-        found: list[tuple[float, int, Point, bool]] = []
-        for k, (i, j) in enumerate(START_PAIRS):
-            pair = _pair_candidates(ax, ay, rr, i, j)
-            if pair is not None:
-                # An intersection point fits circles i and j exactly: only the others cost.
-                skip = () if pair[2] else (i, j)
-                for m, point in enumerate(pair[:2]):
-                    found.append((_cost(ax, ay, rr, *point, skip), 2 * k + m, point, pair[2]))
-        if not found:
-            return None
-        found.sort(key=lambda item: (item[0], item[1]))
-        if found[0][3]:
-            status |= int(Status.CIRCLES_DISJOINT)
-        best = _refine(ax, ay, rr, *found[0][2], max_iterations, tol_m, damped=True)
-        if len(found) > 1:
-            sx, sy = found[1][2]
-            if math.hypot(sx - best[0], sy - best[1]) >= SAME_BASIN_RTOL * min(rr):
-                second = _refine(ax, ay, rr, sx, sy, max_iterations, tol_m, damped=True)
-                tie = abs(second[2] - best[2]) <= TIE_RTOL * (best[2] + second[2]) + 1e-300
-                if (second[4] and not best[4]) if tie else second[2] < best[2]:
-                    best = second
-    x, y, cost, nit, converged = best
-    if tol_m == 0.0:
-        status |= int(Status.FIXED_ITERATIONS)
-    elif not converged:
-        status |= int(Status.MAX_ITERATIONS)
-    residuals = []
-    jxx = jxy = jyy = 0.0  # Fisher information for unit sigma (uncertainty.py)
-    for a, b, ri in zip(ax, ay, rr, strict=True):
-        ox, oy = x - a, y - b
-        dist = math.sqrt(ox * ox + oy * oy)
-        residuals.append(dist - ri)
-        if dist > 0.0:
-            ux, uy = ox / dist, oy / dist
-            jxx += ux * ux
-            jxy += ux * uy
-            jyy += uy * uy
-    return (x + cx, y + cy), cost, residuals, nit, status, (jxx, jxy, jyy)
+        xs, ys, rr = xs_a.tolist(), ys_a.tolist(), rr_a.tolist()
+        residuals = [0.0] * n
+    ok, x, y, cost, nit, status, jxx, jxy, jyy = _solve(
+        xs, ys, rr, residuals, n, method == "paper", max_iterations, tol_m
+    )
+    if not ok:
+        return None
+    return (x, y), cost, residuals, nit, status, (jxx, jxy, jyy)
+
+
+@_kernel
+def _solve_many(
+    anchors: Any,
+    rr: Any,
+    paper: bool,
+    max_iterations: int,
+    tol_m: float,
+    inv_var: float,
+    out_xy: Any,
+    out_cost: Any,
+    out_nit: Any,
+    out_status: Any,
+    out_ok: Any,
+    out_cov: Any,
+    out_crlb: Any,
+    out_res: Any,
+) -> None:
+    """:func:`_solve` for every problem of (B, N, 2) / (B, N) arrays (compiled builds only).
+
+    The covariance is the inverse Fisher information for sigma^2 = 1 / ``inv_var``, ``inf``
+    where singular (as ``uncertainty._inverse_2x2``).
+    """
+    n_problems, n = rr.shape
+    bx = np.empty(n)
+    by = np.empty(n)
+    br = np.empty(n)
+    res = np.empty(n)
+    for b in range(n_problems):
+        for k in range(n):
+            bx[k] = anchors[b, k, 0]
+            by[k] = anchors[b, k, 1]
+            br[k] = rr[b, k]
+        ok, x, y, cost, nit, status, jxx, jxy, jyy = _solve(
+            bx, by, br, res, n, paper, max_iterations, tol_m
+        )
+        out_ok[b] = ok
+        if not ok:
+            continue
+        out_xy[b, 0] = x
+        out_xy[b, 1] = y
+        out_cost[b] = cost
+        out_nit[b] = nit
+        out_status[b] = status
+        jxx *= inv_var
+        jxy *= inv_var
+        jyy *= inv_var
+        det = jxx * jyy - jxy * jxy
+        if det <= _SINGULAR_RTOL * (jxx + jyy) ** 2:
+            cxx = cxy = cyy = math.inf
+        else:
+            cxx = jyy / det
+            cxy = -jxy / det
+            cyy = jxx / det
+        out_cov[b, 0, 0] = cxx
+        out_cov[b, 0, 1] = cxy
+        out_cov[b, 1, 0] = cxy
+        out_cov[b, 1, 1] = cyy
+        out_crlb[b] = math.sqrt(cxx + cyy)
+        for k in range(n):
+            out_res[b, k] = res[k]
+
+
+def solve_batch(
+    anchors: np.ndarray,
+    ranges: np.ndarray,
+    method: str,
+    max_iterations: int,
+    tol_m: float,
+    sigma_m: float,
+) -> tuple[np.ndarray, ...]:
+    """Compiled builds: the single-problem pipeline over a flat batch, in one compiled loop.
+
+    ``anchors`` (B, N, 2), ``ranges`` (B, N), float64. Returns ``(ok, xy, cost, nit, status,
+    covariance, crlb, residuals)``; rows with ``ok`` False (invalid or unusual problems) are for
+    the numpy path to solve and report.
+    """
+    if not COMPILED:
+        raise RuntimeError("solve_batch needs the compiled kernels (numba)")
+    b, n = ranges.shape
+    out = (
+        np.zeros(b, dtype=np.bool_),
+        np.empty((b, 2)),
+        np.empty(b),
+        np.zeros(b, dtype=np.int64),
+        np.zeros(b, dtype=np.int64),
+        np.empty((b, 2, 2)),
+        np.empty(b),
+        np.empty((b, n)),
+    )
+    ok, xy, cost, nit, status, cov, crlb, res = out
+    _solve_many(
+        np.ascontiguousarray(anchors),
+        np.ascontiguousarray(ranges),
+        method == "paper",
+        max_iterations,
+        tol_m,
+        1.0 / (sigma_m * sigma_m),
+        xy,
+        cost,
+        nit,
+        status,
+        ok,
+        cov,
+        crlb,
+        res,
+    )
+    return out

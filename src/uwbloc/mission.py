@@ -36,7 +36,7 @@ from uwbloc.dw1000 import (
     measure_range_m,
 )
 from uwbloc.flight_policy import alpha_angles, triangle_edge_m
-from uwbloc.localize import localize
+from uwbloc.multilateration import localize
 from uwbloc.node_energy import (
     CONTROL_FRAME_S,
     TURNAROUND_S,

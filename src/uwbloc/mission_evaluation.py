@@ -25,8 +25,8 @@ from uwbloc._validation import FloatArray, RngLike, as_generator, check_choice, 
 from uwbloc.deployment import Deployment, SurveyScenario
 from uwbloc.error_bounds import dmin_for_target
 from uwbloc.flight_plan import FlightPlan
-from uwbloc.localize import localize
 from uwbloc.montecarlo import SweepTask, run_sweep
+from uwbloc.multilateration import localize
 from uwbloc.planner_dir import dir_plan
 from uwbloc.planner_omni import omni_plan
 from uwbloc.planner_short import short_plan

@@ -21,8 +21,8 @@ import numpy as np
 
 from uwbloc.experiment_result import ExperimentResult, PaperComparison
 from uwbloc.grid_search import grid_search_minimum
-from uwbloc.localize import localize
 from uwbloc.montecarlo import SweepTask, run_sweep
+from uwbloc.multilateration import localize
 from uwbloc.synthetic import random_problems
 from uwbloc.waypoints import ground_range_from_slant
 

@@ -1,4 +1,5 @@
-"""Tests of uwbloc.localize: exactness, invariances, batch == single, bad input."""
+"""Tests of uwbloc.localize (module uwbloc.multilateration): exactness, invariances,
+batch == single, bad input."""
 
 from __future__ import annotations
 
@@ -127,9 +128,10 @@ def test_default_method_reaches_ml_optimum_where_paper_does_not():
     best = np.where(
         (truth_start.cost < newton.cost)[:, None], truth_start.position_m, newton.position_m
     )
-    assert np.all(newton.cost <= truth_start.cost * (1 + 1e-9) + 1e-12)
+    # Both stop at a step below tol_m = 1e-6 m: equal minima agree to ~lambda * tol_m^2.
+    assert np.all(newton.cost <= truth_start.cost * (1 + 1e-7) + 1e-10)
     assert np.all(np.linalg.norm(newton.position_m - best, axis=1) < 0.5)
-    assert np.all(newton.cost <= paper.cost * (1 + 1e-9) + 1e-12)
+    assert np.all(newton.cost <= paper.cost * (1 + 1e-7) + 1e-10)
 
 
 def test_paper_update_read_literally_diverges_and_plain_newton_does_not():

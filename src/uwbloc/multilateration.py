@@ -45,6 +45,9 @@ DEFAULT_MAX_ITERATIONS = 20
 DEFAULT_TOL_M = 1e-6
 # Problems per chunk: keeps the working set in cache and peak memory bounded.
 CHUNK_SIZE = 8192
+#: With numba installed, "newton" and "paper" batches run the compiled single-problem kernel
+#: (same algorithm, same numbers); set False to force the numpy kernels.
+USE_COMPILED_BATCH = True
 
 
 def localize(
@@ -129,8 +132,46 @@ def localize(
     batch = prepare(
         anchors_m, ranges_m, sigma_m, invalid=invalid, default_sigma_m=DEFAULT_RANGE_SIGMA_M
     )
+    if (
+        _scalar.COMPILED
+        and USE_COMPILED_BATCH
+        and method in ("newton", "paper")
+        and sigma_m is None
+        and x0_m is None
+    ):
+        return _solve_compiled(batch, method, max_iterations, tol)
     x0 = _prepare_x0(x0_m, batch) if x0_m is not None else None
     return _solve_in_chunks(batch, method, x0, max_iterations, tol)
+
+
+def _solve_compiled(
+    batch: Batch, method: str, max_iterations: int, tol: float
+) -> LocalizationResult:
+    """The compiled single-problem kernel over the batch; the numpy path takes the rest."""
+    ok, xy, cost, nit, status, cov, crlb, res = _scalar.solve_batch(
+        batch.anchors, batch.ranges, method, max_iterations, tol, DEFAULT_RANGE_SIGMA_M
+    )
+    rest = np.flatnonzero(~ok)
+    if rest.size:
+        sub = Batch(
+            batch.anchors[rest], batch.ranges[rest], None, (rest.size,), batch.default_sigma_m
+        )
+        other = _solve_in_chunks(sub, method, None, max_iterations, tol)
+        xy[rest], cost[rest], res[rest] = other.position_m, other.cost, other.residuals_m
+        nit[rest], status[rest] = other.nit, other.status
+        cov[rest], crlb[rest] = other.covariance_m2, other.crlb_m
+    shape = batch.batch_shape
+    n = batch.n_waypoints
+    return LocalizationResult(
+        position_m=xy.reshape(*shape, 2),
+        cost=cost.reshape(shape),
+        residuals_m=res.reshape(*shape, n),
+        nit=nit.reshape(shape),
+        status=status.reshape(shape),
+        covariance_m2=cov.reshape(*shape, 2, 2),
+        crlb_m=crlb.reshape(shape),
+        method=method,
+    )
 
 
 def _solve_in_chunks(
