@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
@@ -52,7 +53,8 @@ UWB_US_S = 1.0256e-6
 _T_SHR_S = 1018e-9
 _RATES = {"110k": (8206e-9, 8206e-9), "6.8M": (1026e-9, 129e-9)}
 _SFD = {"110k": 64, "6.8M": 8}
-DataRate = str
+#: "110k" (ranging) or "6.8M" (data).
+DataRate = Literal["110k", "6.8M"]
 
 #: Frame lengths (bytes, header and CRC included) of the DS-TWR messages.
 POLL_BYTES, RESP_BYTES, FINAL_BYTES = 12, 15, 24

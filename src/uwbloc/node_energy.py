@@ -32,7 +32,6 @@ from uwbloc.dw1000 import (
 )
 
 __all__ = [
-    "ACQUISITION_TIMELINE",
     "POWER_W",
     "EnergyMeter",
     "Module",
@@ -136,9 +135,6 @@ def acquisition_timeline(payload_bytes: int, max_payload_bytes: int = 1011) -> A
     rx = CONTROL_FRAME_S * (1 + frames)
     idle = TURNAROUND_S * 2 * frames
     return AcquisitionTimeline(rx, tx, idle, frames)
-
-
-ACQUISITION_TIMELINE = acquisition_timeline
 
 
 @dataclass
