@@ -150,6 +150,7 @@ class NodeReport:
     guaranteed_alpha_sum_deg: float | None
     n_ranging_exchanges: int
     n_completed_exchanges: int
+    n_ranging_rounds: int
     waypoints_m: list[tuple[float, float]] | None
     energy_mj: float
     energy_by_state_mj: dict[str, float]
@@ -363,7 +364,7 @@ class _Node:
                 )
                 self.uplink.put(("range", seq, z))
             # The node cannot tell a lost FINAL: the drone re-beacons with the same sequence
-            # number and the node does not count that round twice.
+            # number, and the rounds are counted by sequence number, once each.
             self.completed_rounds.add(seq)
             self._fire(Event.RANGING_OK)
             return
@@ -701,6 +702,7 @@ class _Mission:
                     guaranteed_alpha_sum_deg=rec.get("guaranteed_alpha_sum_deg"),
                     n_ranging_exchanges=node.exchanges,
                     n_completed_exchanges=node.completed_exchanges,
+                    n_ranging_rounds=len(node.completed_rounds),
                     waypoints_m=rec.get("waypoints"),
                     energy_mj=1e3 * node.meter.energy_j(),
                     energy_by_state_mj=node.meter.by_state_mj(),
