@@ -162,7 +162,6 @@ def test_lost_finals_are_counted_once_per_round():
     config = MissionConfig(n_nodes=3, data_bytes=0, faults=FaultConfig(uwb_frame_loss=0.2))
     report = run_mission(config, rng=5)
     for node in report.nodes:
-        assert node.n_ranging_rounds <= node.n_completed_exchanges + node.n_ranging_exchanges
-        assert node.n_ranging_rounds <= node.n_ranging_exchanges
+        assert 3 <= node.n_ranging_rounds <= node.n_ranging_exchanges  # found: >= 3 rounds
     # With 20 % loss some FINALs are lost: more exchanges than distinct rounds somewhere.
     assert any(n.n_ranging_exchanges > n.n_ranging_rounds for n in report.nodes)
