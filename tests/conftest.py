@@ -1,4 +1,4 @@
-"""Test configuration: hypothesis profiles (derandomized in CI) and the matplotlib backend."""
+"""Test configuration: hypothesis profiles (derandomized by default) and the matplotlib backend."""
 
 import os
 
@@ -15,5 +15,7 @@ settings.register_profile(
     suppress_health_check=[HealthCheck.too_slow],
     print_blob=True,
 )
-settings.register_profile("dev", max_examples=60, deadline=None)
-settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci" if os.environ.get("CI") else "dev"))
+# Random exploration on demand (HYPOTHESIS_PROFILE=explore); the README's test command and CI
+# run the derandomized profile, so a green run is reproducible.
+settings.register_profile("explore", max_examples=300, deadline=None)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))

@@ -72,8 +72,11 @@ def plot_experiment(result: ExperimentResult, path: str | Path) -> Path:
             x = np.array([r[param] for r in rows], dtype=float)
             y = np.array([r[metric] for r in rows], dtype=float)
             if metric == "error_bound_m":
-                ci = np.array([r["error_bound_ci95_m"] for r in rows], dtype=float)
-                ax.errorbar(x, y, yerr=np.nan_to_num(ci), marker="o", ms=3, capsize=3, label=label)
+                ci = np.nan_to_num(np.array([r["error_bound_ci95_m"] for r in rows], dtype=float))
+                # Log axis: clip the lower whisker above zero.
+                yerr = np.stack([np.minimum(ci, 0.9 * y), ci])
+                ax.errorbar(x, y, yerr=yerr, marker="o", ms=3, capsize=3, label=label)
+                ax.set_yscale("log")
             else:
                 ax.plot(x, y, marker="o", ms=3, label=label)
         ylabel = "path length [m]" if metric == "path_length_m" else "error bound [m] (95 % CI)"
