@@ -160,12 +160,26 @@ def _solve_compiled(
         xy[rest], cost[rest], res[rest] = other.position_m, other.cost, other.residuals_m
         nit[rest], status[rest] = other.nit, other.status
         cov[rest], crlb[rest] = other.covariance_m2, other.crlb_m
-    shape = batch.batch_shape
-    n = batch.n_waypoints
+    return _shaped(batch, method, xy, cost, res, nit, status, cov, crlb)
+
+
+def _shaped(
+    batch: Batch,
+    method: str,
+    position: FloatArray,
+    cost: FloatArray,
+    residuals: FloatArray,
+    nit: np.ndarray,
+    status: np.ndarray,
+    cov: FloatArray,
+    crlb: FloatArray,
+) -> LocalizationResult:
+    """Give flat (B, ...) outputs the batch's leading shape."""
+    shape, n = batch.batch_shape, batch.n_waypoints
     return LocalizationResult(
-        position_m=xy.reshape(*shape, 2),
+        position_m=position.reshape(*shape, 2),
         cost=cost.reshape(shape),
-        residuals_m=res.reshape(*shape, n),
+        residuals_m=residuals.reshape(*shape, n),
         nit=nit.reshape(shape),
         status=status.reshape(shape),
         covariance_m2=cov.reshape(*shape, 2, 2),
@@ -212,17 +226,8 @@ def _solve_in_chunks(
     if np.any(invalid):
         for value in (position, residuals, cost, cov):
             value[invalid] = np.nan
-    shape = batch.batch_shape
-    return LocalizationResult(
-        position_m=position.reshape(*shape, 2),
-        cost=cost.reshape(shape),
-        residuals_m=residuals.reshape(*shape, n),
-        nit=nit.reshape(shape),
-        status=status.reshape(shape),
-        covariance_m2=cov.reshape(*shape, 2, 2),
-        crlb_m=np.sqrt(cov[:, 0, 0] + cov[:, 1, 1]).reshape(shape),
-        method=method,
-    )
+    crlb = np.sqrt(cov[:, 0, 0] + cov[:, 1, 1])
+    return _shaped(batch, method, position, cost, residuals, nit, status, cov, crlb)
 
 
 def _prepare_x0(x0_m: ArrayLike, batch: Batch) -> FloatArray:

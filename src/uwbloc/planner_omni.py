@@ -58,7 +58,8 @@ def omni_plan(
         )
     fx = d_min / 2.0
     fy = np.sqrt(3.0) * (d_max - iw) / 2.0
-    n = int(np.floor((qx - fx - (-fx - spacing)) / spacing + 1e-9)) + 1
+    # x_k = -F_x - H + k H <= Q_x - F_x  <=>  k <= Q_x / H + 1: floor(Q_x / H) + 2 scans.
+    n = int(np.floor(qx / spacing + 1e-9)) + 2
     xs = np.asarray(-fx - spacing + spacing * np.arange(n), dtype=np.float64)
     waypoints, scan_index, path = vertical_scans(xs, -fy, qy + fy, iw)
     bound = None
