@@ -149,7 +149,8 @@ def test_paper_update_read_literally_diverges_and_plain_newton_does_not():
     ).chunk(slice(None))
     x1, y1, *_ = _two_circle.candidates(batch.ax, batch.ay, batch.r)
     kwargs = dict(max_iterations=20, tol_m=0.0)
-    lit = _newton.refine(batch.ax, batch.ay, batch.r, None, x1, y1, rule="literal", **kwargs)
+    with np.errstate(over="ignore", invalid="ignore"):  # it diverges to overflow: the point
+        lit = _newton.refine(batch.ax, batch.ay, batch.r, None, x1, y1, rule="literal", **kwargs)
     plain = _newton.refine(batch.ax, batch.ay, batch.r, None, x1, y1, rule="plain", **kwargs)
     centre = batch.centre
     err_lit = np.hypot(lit[0] + centre[:, 0], lit[1] + centre[:, 1])
