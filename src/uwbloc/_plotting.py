@@ -114,14 +114,31 @@ def plot_experiment(result: ExperimentResult, path: str | Path) -> Path:
     return target
 
 
-def plot_plan(plan: FlightPlan, area_m: tuple[float, float], path: str | Path) -> Path:
-    """Draw a flight plan's path and way-points over the area; save as PNG."""
+def _area_map(area_m: tuple[float, float], size: float) -> tuple[Any, Any, Any]:
+    """A figure with the area's outline, equal axes in metres."""
     plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(size, size))
+    qx, qy = area_m
+    ax.add_patch(plt.Rectangle((0, 0), qx, qy, fill=False, lw=1.3, color="k", label="area"))
+    ax.set_aspect("equal")
+    ax.set(xlabel="x [m]", ylabel="y [m]")
+    return plt, fig, ax
+
+
+def _save_map(plt: Any, fig: Any, ax: Any, title: str, path: str | Path) -> Path:
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
-    fig, ax = plt.subplots(figsize=(6, 6))
-    qx, qy = area_m
-    ax.add_patch(plt.Rectangle((0, 0), qx, qy, fill=False, lw=1.5, color="k", label="area Q"))
+    ax.set_title(title)
+    ax.legend(loc="upper right", fontsize=7)
+    fig.tight_layout()
+    fig.savefig(target, dpi=120)
+    plt.close(fig)
+    return target
+
+
+def plot_plan(plan: FlightPlan, area_m: tuple[float, float], path: str | Path) -> Path:
+    """Draw a flight plan's path and way-points over the area; save as PNG."""
+    plt, fig, ax = _area_map(area_m, 6.0)
     ax.plot(plan.path_m[:, 0], plan.path_m[:, 1], lw=0.8, color="tab:blue", label="path")
     ax.plot(
         plan.waypoints_m[:, 0],
@@ -131,28 +148,13 @@ def plot_plan(plan: FlightPlan, area_m: tuple[float, float], path: str | Path) -
         color="tab:red",
         label="way-points",
     )
-    ax.set_aspect("equal")
-    ax.set(
-        xlabel="x [m]",
-        ylabel="y [m]",
-        title=f"{plan.planner.upper()}: {plan.length_m / 1000:.2f} km, "
-        f"{plan.n_waypoints} way-points",
-    )
-    ax.legend(loc="upper right", fontsize=7)
-    fig.tight_layout()
-    fig.savefig(target, dpi=120)
-    plt.close(fig)
-    return target
+    title = f"{plan.planner.upper()}: {plan.length_m / 1000:.2f} km, {plan.n_waypoints} way-points"
+    return _save_map(plt, fig, ax, title, path)
 
 
 def plot_mission(report: MissionReport, path: str | Path) -> Path:
     """Map of a mission: the flown path, true and estimated node positions."""
-    plt = _pyplot()
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fig, ax = plt.subplots(figsize=(6.5, 6.5))
-    qx, qy = report.config.area_m
-    ax.add_patch(plt.Rectangle((0, 0), qx, qy, fill=False, lw=1.2, color="k"))
+    plt, fig, ax = _area_map(report.config.area_m, 6.5)
     ax.plot(report.path_m[:, 0], report.path_m[:, 1], lw=0.7, color="tab:blue", label="flight")
     for n in report.nodes:
         tx, ty = n.true_position_m
@@ -164,15 +166,8 @@ def plot_mission(report: MissionReport, path: str | Path) -> Path:
         ax.annotate(str(n.id), (tx, ty), textcoords="offset points", xytext=(4, 4), fontsize=7)
     ax.plot([], [], "o", color="tab:green", label="true node")
     ax.plot([], [], "x", color="tab:red", label="estimate")
-    ax.set_aspect("equal")
-    ax.set(
-        xlabel="x [m]",
-        ylabel="y [m]",
-        title=f"{report.nodes_found}/{len(report.nodes)} nodes found, "
-        f"{report.flight_distance_m:.0f} m flown",
+    title = (
+        f"{report.nodes_found}/{len(report.nodes)} nodes found, "
+        f"{report.flight_distance_m:.0f} m flown"
     )
-    ax.legend(loc="upper right", fontsize=7)
-    fig.tight_layout()
-    fig.savefig(target, dpi=120)
-    plt.close(fig)
-    return target
+    return _save_map(plt, fig, ax, title, path)
