@@ -7,7 +7,9 @@ deep inside numpy.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterable
+from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -40,8 +42,13 @@ def as_float_array(value: ArrayLike, name: str) -> FloatArray:
         raise TypeError(f"`{name}` must be real; got complex values ({raw.dtype})")
     if kind == "b":
         raise TypeError(f"`{name}` must be numeric, got booleans")
-    if kind in "USV":
+    if kind in "US":
         raise TypeError(f"`{name}` must be numeric, got {raw.dtype.name} (strings or bytes)")
+    if kind == "V":
+        raise TypeError(f"`{name}` must be numeric, got {raw.dtype} (a structured array)")
+    if kind in "mM":
+        # numpy casts datetime64/timedelta64 to their raw tick counts: no unit survives.
+        raise TypeError(f"`{name}` must be numeric, got {raw.dtype.name} (dates or durations)")
     try:
         array = np.asarray(raw, dtype=np.float64)
     except (TypeError, ValueError) as exc:
@@ -109,12 +116,39 @@ def check_choice(value: str, name: str, choices: Iterable[str]) -> str:
     return value
 
 
-def as_generator(rng: RngLike) -> np.random.Generator:
+def as_generator(rng: RngLike, name: str = "rng") -> np.random.Generator:
     """Return a ``numpy.random.Generator`` from a Generator, a seed, a SeedSequence or None."""
     if isinstance(rng, np.random.Generator):
         return rng
-    if rng is None or isinstance(rng, int | np.integer | np.random.SeedSequence):
-        return np.random.default_rng(rng)
-    raise TypeError(
-        f"`rng` must be a numpy.random.Generator, an int seed or None, got {type(rng).__name__}"
-    )
+    return np.random.default_rng(_checked_seed(rng, name, "a numpy.random.Generator, "))
+
+
+def as_seed(
+    seed: int | np.random.SeedSequence | None, name: str = "seed"
+) -> int | np.random.SeedSequence | None:
+    """Check a seed (a non-negative int, a ``SeedSequence`` or None) and return it.
+
+    numpy's own errors ("expected non-negative integer") name neither the argument nor the
+    accepted values.
+    """
+    return _checked_seed(seed, name, "")
+
+
+def _checked_seed(seed: object, name: str, generator: str) -> int | np.random.SeedSequence | None:
+    if seed is None or isinstance(seed, np.random.SeedSequence):
+        return seed
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
+        raise TypeError(
+            f"`{name}` must be {generator}an int seed >= 0, a SeedSequence or None, got "
+            f"{type(seed).__name__}"
+        )
+    if seed < 0:
+        raise ValueError(f"`{name}` must be an int seed >= 0, got {seed}")
+    return int(seed)
+
+
+def as_path(value: str | os.PathLike[str], name: str = "path") -> Path:
+    """``Path(value)``, raising ``TypeError`` naming ``name`` for anything but a str or path."""
+    if not isinstance(value, str | os.PathLike):
+        raise TypeError(f"`{name}` must be a str or os.PathLike, got {type(value).__name__}")
+    return Path(value)

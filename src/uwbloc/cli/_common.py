@@ -160,12 +160,16 @@ seed = int_in(0, 2**63 - 1, what="an integer seed")
 
 
 class Area:
-    """``--area`` type: ``"400x300"`` -> ``(400.0, 300.0)``, each side in (0, 100 km]."""
+    """``--area`` type: ``"400x300"`` -> ``(400.0, 300.0)``, each side in (0, ``max_side_m``]
+    (default 100 km; a command whose library takes less passes its own limit)."""
 
     __name__ = "area"
 
+    def __init__(self, max_side_m: float = AREA_MAX_SIDE_M) -> None:
+        self.max_side_m = max_side_m
+
     def describe(self) -> str:
-        return f"WIDTHxHEIGHT in metres, each side in (0, {AREA_MAX_SIDE_M:g}]"
+        return f"WIDTHxHEIGHT in metres, each side in (0, {self.max_side_m:g}]"
 
     def __call__(self, text: str) -> tuple[float, float]:
         parts = str(text).lower().replace("\u00d7", "x").split("x")
@@ -175,9 +179,9 @@ class Area:
             raise argparse.ArgumentTypeError(
                 f"must be WIDTHxHEIGHT in metres, like 400x300, got {text!r}"
             )
-        if not (0 < width <= AREA_MAX_SIDE_M and 0 < height <= AREA_MAX_SIDE_M):
+        if not (0 < width <= self.max_side_m and 0 < height <= self.max_side_m):
             raise argparse.ArgumentTypeError(
-                f"each side must be > 0 and <= {AREA_MAX_SIDE_M:g} m, got {text!r}"
+                f"each side must be > 0 and <= {self.max_side_m:g} m, got {text!r}"
             )
         return width, height
 

@@ -7,9 +7,9 @@ from pathlib import Path
 from typing import Any
 
 from uwbloc.cli._common import (
+    Area,
     add_origin_flag,
     add_output_flags,
-    area,
     folder,
     int_in,
     nonnegative_float,
@@ -30,7 +30,7 @@ from uwbloc.io.fwf_log import mission_fwf_logs, write_fwf_log
 from uwbloc.io.geodetic import EnuFrame
 from uwbloc.io.geojson import feature_collection, mission_features, write_geojson
 from uwbloc.plot import figure_png, new_figure, plot_mission
-from uwbloc.simulation.config import MAX_ENDURANCE_S, MAX_RETRY_COUNT
+from uwbloc.simulation.config import MAX_AREA_SIDE_M, MAX_ENDURANCE_S, MAX_RETRY_COUNT
 from uwbloc.simulation.mission import (
     FaultConfig,
     MissionConfig,
@@ -207,7 +207,7 @@ def register(sub: Any) -> None:
         "and downloads its data. No flags: the paper's default scenario.",
     )
     p.add_argument("--nodes", type=int_in(0, MAX_NODES), default=5, help="sensor nodes")
-    p.add_argument("--area", type=area, default=(40.0, 40.0), help="field size")
+    p.add_argument("--area", type=Area(MAX_AREA_SIDE_M), default=(40.0, 40.0), help="field size")
     p.add_argument(
         "--altitude",
         type=positive_float,

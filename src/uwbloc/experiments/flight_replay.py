@@ -300,7 +300,12 @@ def replay_flight(
     window_max_s : float
         Longest window (seconds from its first to its last way-point).
     """
+    if not isinstance(log, FlightLog):
+        raise TypeError(
+            f"`log` must be a FlightLog (see read_flight_log), got {type(log).__name__}"
+        )
     n = check_int(n_waypoints, "n_waypoints", minimum=3)
+    check_positive_scalar(min_alpha_sum_deg, "min_alpha_sum_deg")
     if n > MAX_REPLAY_WAYPOINTS:
         raise ValueError(f"`n_waypoints` must be <= {MAX_REPLAY_WAYPOINTS}, got {n}")
     if not 0 < min_alpha_sum_deg <= 30:

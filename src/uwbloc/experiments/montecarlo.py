@@ -11,14 +11,14 @@ from __future__ import annotations
 
 import sys
 import time
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from typing import Any, TextIO, TypeVar
 
 import numpy as np
 
-from uwbloc._validation import check_int
+from uwbloc._validation import as_seed, check_int
 
 __all__ = ["Progress", "ProgressCallback", "SweepTask", "run_sweep", "spawn_seed_sequences"]
 
@@ -58,7 +58,9 @@ class SweepTask:
 
 def spawn_seed_sequences(seed: int | np.random.SeedSequence | None, n: int) -> list[Any]:
     """``n`` independent child sequences of ``seed``."""
-    root = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
+    root = as_seed(seed)
+    if not isinstance(root, np.random.SeedSequence):
+        root = np.random.SeedSequence(root)
     return list(root.spawn(n))
 
 
@@ -128,6 +130,12 @@ def run_sweep(
         Name on the progress line.
     """
     n = check_int(n_trials, "n_trials", minimum=1)
+    if not callable(task_fn):
+        raise TypeError(f"`task_fn` must be callable, got {type(task_fn).__name__}")
+    if not isinstance(params, Sequence) or isinstance(params, str):
+        raise TypeError(f"`params` must be a sequence of dicts, got {type(params).__name__}")
+    if not all(isinstance(p, Mapping) for p in params):
+        raise TypeError("`params` must be a sequence of dicts, one per parameter value")
     if executor is not None and not isinstance(executor, Executor):
         raise TypeError(
             f"`executor` must be a concurrent.futures.Executor, got {type(executor).__name__}"

@@ -234,6 +234,8 @@ def synthetic_fwf_flight(
     >>> 11_000 < flight.n_rows < 13_000
     True
     """
+    if config is not None and not isinstance(config, SyntheticFlightConfig):
+        raise TypeError(f"`config` must be a SyntheticFlightConfig, got {type(config).__name__}")
     cfg = config or SyntheticFlightConfig()
     gen = as_generator(rng)
     heading = float(gen.uniform(-np.pi, np.pi))

@@ -34,7 +34,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from uwbloc._validation import FloatArray
+from uwbloc._validation import FloatArray, check_positive_scalar
 
 __all__ = [
     "DEFAULT_TAKEOFF_ALTITUDE_M",
@@ -79,8 +79,7 @@ def detect_takeoff(
     takeoff_index : int or None
         The first airborne row; None when the drone never took off.
     """
-    if not np.isfinite(takeoff_altitude_m) or takeoff_altitude_m <= 0:
-        raise ValueError(f"`takeoff_altitude_m` must be finite and > 0, got {takeoff_altitude_m}")
+    check_positive_scalar(takeoff_altitude_m, "takeoff_altitude_m")
     alt = np.asarray(altitude_m, dtype=float)
     above = np.flatnonzero(alt >= takeoff_altitude_m)
     if above.size == 0:

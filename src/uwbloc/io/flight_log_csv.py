@@ -15,10 +15,10 @@ from __future__ import annotations
 import csv
 import math
 import os
-from pathlib import Path
 
 import numpy as np
 
+from uwbloc._validation import as_path, check_int
 from uwbloc.io.flight_log import (
     DEFAULT_TAKEOFF_ALTITUDE_M,
     MAX_LOG_ROWS,
@@ -40,7 +40,8 @@ def read_flight_log_csv(
     max_rows: int = MAX_LOG_ROWS,
 ) -> FlightLog:
     """Read a headed flight-log CSV (see the module docstring)."""
-    file = Path(path)
+    file = as_path(path)
+    check_int(max_rows, "max_rows", minimum=1)
     where = f"`path` {str(file)!r}"
     if not file.is_file():
         raise ValueError(f"{where} is not a file")

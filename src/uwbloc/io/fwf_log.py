@@ -38,7 +38,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike
 
-from uwbloc._validation import as_float_array, check_finite
+from uwbloc._validation import as_float_array, as_path, check_finite, check_int
 from uwbloc.io.atomic import atomic_write_text
 from uwbloc.io.flight_log import (
     DEFAULT_TAKEOFF_ALTITUDE_M,
@@ -91,7 +91,8 @@ def read_fwf_log(
         that is not a finite number, a packet counter outside 0-255, a time going backwards, a
         latitude/longitude out of range; or a file without rows, or larger than ``max_rows``.
     """
-    file = Path(path)
+    file = as_path(path)
+    check_int(max_rows, "max_rows", minimum=1)
     where = f"`path` {str(file)!r}"
     if not file.is_file():
         raise ValueError(f"{where} is not a file")

@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from uwbloc._validation import check_choice
+from uwbloc._validation import as_path, check_choice
 from uwbloc.localization.uncertainty import DEFAULT_RANGE_SIGMA_M
 from uwbloc.localization.waypoints import Domain, ShortSlantPolicy, Waypoints
 
@@ -65,17 +65,23 @@ def read_waypoints_csv(
         The ENU origin for the ``lat,lon`` layout, else None.
     """
     check_choice(domain, "domain", ("ground", "slant"))
-    file = Path(path)
+    file = as_path(path)
     if not file.is_file():
         raise ValueError(f"`path` {str(file)!r} is not a file")
     where = f"`path` {str(file)!r}"
     # utf-8-sig: a byte-order mark before the header is dropped, not read into the first name.
-    with file.open(newline="", encoding="utf-8-sig") as handle:
-        lines = [
-            (number, text)
-            for number, text in enumerate(handle, start=1)
-            if text.strip() and not text.lstrip().startswith("#")
-        ]
+    try:
+        with file.open(newline="", encoding="utf-8-sig") as handle:
+            lines = [
+                (number, text)
+                for number, text in enumerate(handle, start=1)
+                if text.strip() and not text.lstrip().startswith("#")
+            ]
+    except UnicodeDecodeError as exc:
+        raise ValueError(
+            f"{where} is not UTF-8 text (byte {exc.start}: a binary file, or another encoding? "
+            "save it as CSV UTF-8)"
+        ) from None
     if not lines:
         raise ValueError(f"{where} has no header row")
     parsed = csv.reader(text for _, text in lines)
@@ -94,9 +100,12 @@ def read_waypoints_csv(
     index = [header.index(c) for c in wanted_cols]
     rows: list[list[float]] = []
     for (line_no, _), cells in zip(lines[1:], parsed, strict=True):
-        if len(cells) < len(header):
+        # More cells than names: "1,5,2,5,3,5" under "x,y,r" (decimal commas) would read as
+        # x=1, y=5, r=2 without a word. Empty trailing cells (a trailing comma) are harmless.
+        if len(cells) < len(header) or any(c.strip() for c in cells[len(header) :]):
             raise ValueError(
                 f"{where} line {line_no}: {len(cells)} cell(s), the header has {len(header)}"
+                + (" (decimal commas? write 1.5, not 1,5)" if len(cells) > len(header) else "")
             )
         row = []
         for column, k in zip(wanted_cols, index, strict=True):

@@ -299,6 +299,10 @@ def prepare(
     r = ranges.reshape(-1, n)
     if invalid == "raise" or (invalid == "auto" and not batch_shape):
         _raise_first_problem(a, r, sigma, anchor_sigma)
+    else:
+        # A sigma without batch axes of its own (a scalar, (N,), or (2,) per axis) is one value
+        # shared by every problem: a bad one is a bad argument, not one bad problem to flag.
+        _raise_bad_shared_sigma(sigma_m, anchor_sigma_m)
     return Batch(a, r, sigma, batch_shape, float(default_sigma_m), anchor_sigma)
 
 
@@ -329,6 +333,19 @@ def _rowmin(values: FloatArray) -> FloatArray:
     return low
 
 
+def _raise_bad_shared_sigma(sigma_m: ArrayLike | None, anchor_sigma_m: ArrayLike | None) -> None:
+    """Raise for a bad value in a sigma that has no batch axes (shared by every problem)."""
+    shared_sigma = None
+    if sigma_m is not None and np.ndim(sigma_m) <= 1:
+        shared_sigma = as_float_array(sigma_m, "sigma_m")
+    shared_anchor = None
+    if anchor_sigma_m is not None:
+        array = as_float_array(anchor_sigma_m, "anchor_sigma_m")
+        if array.ndim <= 1 or (array.ndim == 2 and array.shape[-1] == 2):
+            shared_anchor = array
+    _raise_bad_sigma(shared_sigma, shared_anchor)
+
+
 def _raise_first_problem(
     a: FloatArray, r: FloatArray, s: FloatArray | None, sa: FloatArray | None
 ) -> None:
@@ -339,6 +356,10 @@ def _raise_first_problem(
         raise ValueError("`ranges_m` must be finite; it holds NaN or inf")
     if np.any(r < 0):
         raise ValueError(f"`ranges_m` must be >= 0; smallest value is {r.min():g}")
+    _raise_bad_sigma(s, sa)
+
+
+def _raise_bad_sigma(s: FloatArray | None, sa: FloatArray | None) -> None:
     if s is not None:
         if not np.all(np.isfinite(s)):
             raise ValueError("`sigma_m` must be finite; it holds NaN or inf")

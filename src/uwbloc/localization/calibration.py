@@ -98,14 +98,26 @@ def calibrate_range_bias(
     n = measured.size
     if n <= params:
         raise ValueError(f"model={model!r} needs at least {params + 1} samples, got {n}")
+    # Solved in units of the largest distance, so that neither 1e-200 m nor 1e200 m distances
+    # (or sigmas) under- or overflow when squared; lengths are scaled back at the end.
+    unit = float(max(np.max(np.abs(measured)), np.max(true)))
+    unit = unit if unit > 0 else 1.0
+    measured, true = measured / unit, true / unit
     if sigma_m is None:
         weight = np.ones(n)
     else:
-        sigma = np.broadcast_to(as_float_array(sigma_m, "sigma_m"), measured.shape)
+        given = as_float_array(sigma_m, "sigma_m")
+        try:
+            sigma = np.broadcast_to(given, measured.shape)
+        except ValueError:
+            raise ValueError(
+                f"`sigma_m` with shape {given.shape} does not broadcast to {measured.shape}"
+            ) from None
         check_finite(sigma, "sigma_m")
         if np.any(sigma <= 0):
             raise ValueError(f"`sigma_m` must be > 0; smallest value is {sigma.min():g}")
-        weight = 1.0 / np.square(sigma)
+        sigma_min = float(np.min(sigma))
+        weight = np.square(sigma_min / sigma)  # relative weights: only ratios matter
     design = np.ones((n, 1)) if model == "offset" else np.stack([np.ones(n), true], axis=1)
     if model == "affine" and np.ptp(true) == 0:
         raise ValueError("`true_m` must hold at least two distinct distances for model='affine'")
@@ -115,15 +127,18 @@ def calibrate_range_bias(
     residual = target - design @ solution
     # Parameter covariance: (A^T W A)^-1, scaled by the residual variance when sigma is unknown.
     cov = np.linalg.inv(design.T @ (design * weight[:, None]))
+    # Standard deviations: the offset's in metres, the scale error's dimensionless.
     if sigma_m is None:
         cov = cov * float(np.sum(weight * residual**2) / (n - params))
-    std = np.sqrt(np.diag(cov))
+        std = np.sqrt(np.diag(cov)) * [unit, 1.0][:params]
+    else:  # back from the relative weights: sigma_min per unit weight
+        std = np.sqrt(np.diag(cov)) * [sigma_min, sigma_min / unit][:params]
     return RangeBiasCalibration(
-        bias_m=float(solution[0]),
+        bias_m=float(solution[0]) * unit,
         bias_std_m=float(std[0]),
         scale_error=0.0 if model == "offset" else float(solution[1]),
         scale_error_std=0.0 if model == "offset" else float(std[1]),
-        residual_std_m=float(np.sqrt(np.mean(residual**2))),
+        residual_std_m=float(np.sqrt(np.mean(residual**2))) * unit,
         n_samples=n,
         model=model,
     )

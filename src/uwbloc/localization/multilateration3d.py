@@ -49,6 +49,7 @@ from uwbloc.localization._problem import (
     COLLINEAR_RTOL,
     DEGENERATE_RTOL,
     InvalidPolicy,
+    _raise_bad_shared_sigma,
     _raise_first_problem,
 )
 from uwbloc.localization.result import AMBIGUITY_CHI2, LocalizationResult, Status
@@ -124,6 +125,12 @@ def localize_3d(
         _raise_first_problem(a, r, None if sigma is None else sigma.reshape(-1, n), None)
         if height is not None and not np.all(np.isfinite(height)):
             raise ValueError("`node_height_m` must be finite; it holds NaN or inf")
+    else:
+        # Values shared by every problem (no batch axes): a bad one is a bad argument.
+        _raise_bad_shared_sigma(sigma_m, None)
+        if node_height_m is not None and np.ndim(node_height_m) == 0 and height is not None:
+            if not np.all(np.isfinite(height)):
+                raise ValueError("`node_height_m` must be finite; it holds NaN or inf")
     flat_sigma = None if sigma is None else sigma.reshape(-1, n)
     parts = [
         _solve_chunk(
@@ -137,7 +144,8 @@ def localize_3d(
             max_iterations,
             tol_m,
         )
-        for sl in (slice(lo, lo + CHUNK_SIZE) for lo in range(0, len(r), CHUNK_SIZE))
+        # An empty batch still runs one (empty) chunk: the result has its shape.
+        for sl in (slice(lo, lo + CHUNK_SIZE) for lo in range(0, max(len(r), 1), CHUNK_SIZE))
     ]
     position, cost, residuals, nit, status, cov, alternative, chi2 = (
         np.concatenate(field) for field in zip(*parts, strict=True)

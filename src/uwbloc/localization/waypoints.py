@@ -179,7 +179,7 @@ class Waypoints:
         object.__setattr__(self, "positions_m", positions)
         object.__setattr__(self, "ranges_m", ranges)
         if self.sigma_m is not None:
-            sigma = np.broadcast_to(as_float_array(self.sigma_m, "sigma_m"), ranges.shape)
+            sigma = _broadcast(as_float_array(self.sigma_m, "sigma_m"), ranges.shape, "sigma_m")
             check_finite(sigma, "sigma_m")
             if np.any(sigma <= 0):
                 raise ValueError("`sigma_m` must be > 0 everywhere")
@@ -187,7 +187,7 @@ class Waypoints:
         clipped = (
             np.zeros(ranges.shape, dtype=bool)
             if self.clipped is None
-            else np.broadcast_to(np.asarray(self.clipped, dtype=bool), ranges.shape).copy()
+            else _broadcast(np.asarray(self.clipped, dtype=bool), ranges.shape, "clipped").copy()
         )
         object.__setattr__(self, "clipped", clipped)
         if self.anchor_sigma_m is not None:
@@ -281,6 +281,9 @@ class Waypoints:
                 if given is not None:
                     raise ValueError(f"`{name}` is not supported with `domain='slant'` yet")
             return cls._slant(positions_m, slant_ranges_m, altitude_m, sigma_m)
+        ground = as_float_array(positions_m, "positions_m")
+        if ground.ndim < 2 or ground.shape[-1] != 2:
+            raise ValueError(f"`positions_m` must have shape (..., N, 2), got {ground.shape}")
         ranges, clipped = ground_range_from_slant(
             slant_ranges_m, altitude_m, short_slant=short_slant
         )
@@ -294,7 +297,7 @@ class Waypoints:
                 raise ValueError(str(exc).replace("`slant_sigma_m`", "`sigma_m`")) from None
             ground_sigma = np.broadcast_to(ground_sigma, ranges.shape)
         return cls(
-            as_float_array(positions_m, "positions_m"),
+            ground,
             ranges,
             ground_sigma,
             clipped,
@@ -378,14 +381,16 @@ class Waypoints:
             )
         check_finite(lat, "latitude_deg")
         check_finite(lon, "longitude_deg")
-        if np.any(np.abs(lat) > 90):
-            raise ValueError("`latitude_deg` must lie in [-90, 90]")
+        _check_degrees(lat, lon, "`latitude_deg`", "`longitude_deg`")
         if origin is None:
             flat_lat, flat_lon = lat.reshape(-1), lon.reshape(-1)
             origin = (float(flat_lat[0]), float(flat_lon[0]), 0.0)
-        if len(origin) != 3:
-            raise ValueError("`origin` must be (lat_deg, lon_deg, height_m)")
-        lat0, lon0, h0 = (float(v) for v in origin)
+        point = as_float_array(origin, "origin")
+        if point.shape != (3,):
+            raise ValueError(f"`origin` must be (lat_deg, lon_deg, height_m), got {origin!r}")
+        check_finite(point, "origin")
+        _check_degrees(point[0], point[1], "`origin` latitude", "`origin` longitude")
+        lat0, lon0, h0 = (float(v) for v in point)
         east, north, _ = pymap3d.geodetic2enu(lat, lon, np.full(lat.shape, h0), lat0, lon0, h0)
         positions = np.stack([np.asarray(east), np.asarray(north)], axis=-1)
         return cls.from_slant_ranges(
@@ -398,6 +403,23 @@ class Waypoints:
             short_slant=short_slant,
             domain=domain,
         )
+
+
+def _check_degrees(lat: ArrayLike, lon: ArrayLike, lat_name: str, lon_name: str) -> None:
+    """Latitudes in [-90, 90] and longitudes in [-180, 180] degrees, like the CSV reader's."""
+    for values, name, limit in ((lat, lat_name, 90.0), (lon, lon_name, 180.0)):
+        if np.any(np.abs(values) > limit):
+            worst = float(np.max(np.abs(values)))
+            raise ValueError(f"{name} must lie in [-{limit:g}, {limit:g}] degrees, got {worst:g}")
+
+
+def _broadcast(value: np.ndarray, shape: tuple[int, ...], name: str) -> np.ndarray:
+    try:
+        return np.broadcast_to(value, shape)
+    except ValueError:
+        raise ValueError(
+            f"`{name}` with shape {value.shape} does not broadcast to {shape}"
+        ) from None
 
 
 def _anchor_sigma(value: ArrayLike, ranges_shape: tuple[int, ...]) -> FloatArray:

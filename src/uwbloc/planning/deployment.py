@@ -35,10 +35,13 @@ from uwbloc._validation import (
 )
 from uwbloc.planning.planner_dir import beam_of
 
-__all__ = ["Deployment", "Measurements", "NoiseModel", "SurveyScenario"]
+__all__ = ["MAX_SENSORS", "Deployment", "Measurements", "NoiseModel", "SurveyScenario"]
 
 NoiseModel = Literal["uniform", "gaussian"]
 _EVERY_SENSOR = slice(None)
+#: Most sensors :meth:`Deployment.uniform` places (10 x ``uwbloc plan --sensors``'s limit; the
+#: positions alone take 160 MB): a larger count is a typing mistake, not a survey.
+MAX_SENSORS = 10_000_000
 
 
 @dataclass(frozen=True)
@@ -73,8 +76,8 @@ class SurveyScenario:
     noise: NoiseModel = "uniform"
 
     def __post_init__(self) -> None:
-        if len(self.area_m) != 2:
-            raise ValueError(f"`area_m` must be (Qx, Qy), got {self.area_m}")
+        if isinstance(self.area_m, str) or np.shape(self.area_m) != (2,):
+            raise ValueError(f"`area_m` must be (Qx, Qy), got {self.area_m!r}")
         qx = check_positive_scalar(self.area_m[0], "area_m[0]")
         qy = check_positive_scalar(self.area_m[1], "area_m[1]")
         object.__setattr__(self, "area_m", (qx, qy))
@@ -171,6 +174,10 @@ class Deployment:
     sensors_m: FloatArray = field(repr=False)
 
     def __post_init__(self) -> None:
+        if not isinstance(self.scenario, SurveyScenario):
+            raise TypeError(
+                f"`scenario` must be a SurveyScenario, got {type(self.scenario).__name__}"
+            )
         sensors = as_float_array(self.sensors_m, "sensors_m")
         if sensors.ndim != 2 or sensors.shape[1] != 2:
             raise ValueError(f"`sensors_m` must have shape (n, 2), got {sensors.shape}")
@@ -182,8 +189,11 @@ class Deployment:
 
     @classmethod
     def uniform(cls, scenario: SurveyScenario, n_sensors: int, rng: RngLike = None) -> Deployment:
-        """``n_sensors`` sensors uniform in the area (seeded by ``rng``)."""
-        n = check_int(n_sensors, "n_sensors", minimum=1)
+        """``n_sensors`` sensors uniform in the area (seeded by ``rng``), at most
+        :data:`MAX_SENSORS`."""
+        n = check_int(n_sensors, "n_sensors", minimum=1, maximum=MAX_SENSORS)
+        if not isinstance(scenario, SurveyScenario):
+            raise TypeError(f"`scenario` must be a SurveyScenario, got {type(scenario).__name__}")
         gen = as_generator(rng)
         qx, qy = scenario.area_m
         return cls(scenario, gen.uniform((0.0, 0.0), (qx, qy), size=(n, 2)))

@@ -16,6 +16,7 @@ All lengths in metres, angles in radians.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Literal
 
 import numpy as np
@@ -146,15 +147,24 @@ def dmin_for_target(
     def excess(d: float) -> float:
         return float(bound(eps, h, d, iw)) - target
 
-    high = max(2.0 * low, 1.0)
-    while excess(high) > 0:
-        high *= 2.0
-        if high > 1e9:  # pragma: no cover - unreachable for a target above 2 eps_s
-            raise ValueError("`target_eps_l_m` not reached for any d_min below 1e9 m")
-    d_min = float(brentq(excess, low, high, xtol=1e-12, rtol=1e-14))
+    if excess(low) <= 0:
+        # A loose target: the bound meets it already at the smallest d_min the planner allows.
+        d_min = low
+    else:
+        d_min = _root(excess, low)
     if d_max_m is not None and d_min >= float(d_max_m) - 2.0 * iw:
         raise ValueError(
             f"`target_eps_l_m` = {target:g} m needs d_min = {d_min:.2f} m, but d_max - 2 I_w = "
             f"{float(d_max_m) - 2 * iw:.2f} m: no room between scans (H <= 0)"
         )
     return d_min
+
+
+def _root(excess: Callable[[float], float], low: float) -> float:
+    """The d_min in (low, ...) where ``excess`` (falling, positive at ``low``) crosses 0."""
+    high = max(2.0 * low, 1.0)
+    while excess(high) > 0:
+        high *= 2.0
+        if high > 1e9:  # pragma: no cover - unreachable for a target above 2 eps_s
+            raise ValueError("`target_eps_l_m` not reached for any d_min below 1e9 m")
+    return float(brentq(excess, low, high, xtol=1e-12, rtol=1e-14))

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from uwbloc._validation import FloatArray, as_float_array, check_positive_scalar
+from uwbloc._validation import FloatArray, as_float_array, check_finite, check_positive_scalar
 
 __all__ = [
     "MAX_WAYPOINTS",
@@ -139,6 +139,14 @@ class FlightPlan:
     d_min_m: float | None = None
     bound_m: float | None = None
     params: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for name in ("waypoints_m", "path_m"):
+            points = as_float_array(getattr(self, name), name)
+            if points.ndim != 2 or points.shape[1] != 2:
+                raise ValueError(f"`{name}` must have shape (n, 2), got {points.shape}")
+            check_finite(points, name)
+            object.__setattr__(self, name, points)
 
     @property
     def length_m(self) -> float:

@@ -106,6 +106,8 @@ def plan_for(
     """
     check_choice(planner, "planner", PLANNERS)
     check_choice(variant, "variant", VARIANTS)
+    if not isinstance(scenario, SurveyScenario):
+        raise TypeError(f"`scenario` must be a SurveyScenario, got {type(scenario).__name__}")
     area, d_max, iw = scenario.area_m, scenario.d_max_m, scenario.iw_m
     limit = {"max_waypoints": max_waypoints}
     if planner == "short":
@@ -265,6 +267,8 @@ def evaluate_mission(
     check_choice(variant, "variant", VARIANTS)
     if variant == "6opt" and planner not in OPT_PLANNERS:
         raise ValueError("`variant` '6opt' exists for short, dir and omni only")
+    if not isinstance(deployment, Deployment):
+        raise TypeError(f"`deployment` must be a Deployment, got {type(deployment).__name__}")
     if plan is not None and not isinstance(plan, FlightPlan):
         raise TypeError(f"`plan` must be a FlightPlan, got {type(plan).__name__}")
     gen = as_generator(rng)

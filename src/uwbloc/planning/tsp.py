@@ -26,7 +26,14 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
-from uwbloc._validation import FloatArray, as_float_array, check_choice, check_finite
+from uwbloc._validation import (
+    FloatArray,
+    as_float_array,
+    check_choice,
+    check_finite,
+    check_int,
+    check_positive_scalar,
+)
 
 __all__ = [
     "MAX_TSP_POINTS",
@@ -194,6 +201,7 @@ def solve_tsp(
         no limit.
     """
     check_choice(solver, "solver", ("auto", "numpy", "fast-tsp", "nearest"))
+    check_positive_scalar(duration_s, "duration_s")
     pts = as_float_array(points_m, "points_m")
     if pts.ndim != 2 or pts.shape[1] != 2:
         raise ValueError(f"`points_m` must have shape (n, 2), got {pts.shape}")
@@ -204,7 +212,7 @@ def solve_tsp(
             f"`points_m` holds {n} points, above `max_points` = {max_points}: the solvers hold "
             "an n x n distance matrix (pass max_points=None to lift the limit)"
         )
-    if start is not None and not 0 <= start < max(n, 1):
+    if start is not None and not 0 <= check_int(start, "start", minimum=0) < max(n, 1):
         raise ValueError(f"`start` must index a point, got {start}")
     use = "fast-tsp" if solver == "auto" and fast_tsp_available() else solver
     use = "numpy" if use == "auto" else use

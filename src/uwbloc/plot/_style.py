@@ -18,9 +18,21 @@ from typing import Any
 
 import numpy as np
 
+from uwbloc._validation import check_int
+
 #: A log axis is used only when the values span more than this ratio.
 LOG_SPAN_RATIO = 20.0
 DEFAULT_DPI = 120
+#: Largest accepted resolution and figure side: a 100-inch figure at 1000 dpi is already a
+#: 10^10-pixel image; beyond that is a typing mistake (and an out-of-memory crash in Agg).
+MAX_DPI = 1000
+MAX_FIGURE_IN = 100.0
+
+
+def check_has(value: Any, name: str, attributes: Sequence[str], what: str) -> None:
+    """``TypeError`` naming ``name`` unless ``value`` has ``attributes`` (duck typing)."""
+    if value is None or not all(hasattr(value, a) for a in attributes):
+        raise TypeError(f"`{name}` must be {what}, got {type(value).__name__}")
 
 
 def matplotlib_module() -> Any:
@@ -36,6 +48,13 @@ def matplotlib_module() -> Any:
 
 def new_figure(figsize: tuple[float, float], ncols: int = 1) -> tuple[Any, list[Any]]:
     """A :class:`~matplotlib.figure.Figure` outside pyplot and its ``ncols`` axes."""
+    size = np.asarray(figsize, dtype=float) if np.shape(figsize) == (2,) else None
+    if size is None or not np.all((size > 0) & (size <= MAX_FIGURE_IN)):
+        raise ValueError(
+            f"`figsize` must be (width, height) in inches, each in (0, {MAX_FIGURE_IN:g}], "
+            f"got {figsize!r}"
+        )
+    check_int(ncols, "ncols", minimum=1, maximum=100)
     matplotlib_module()
     from matplotlib.figure import Figure
 
@@ -47,6 +66,7 @@ def new_figure(figsize: tuple[float, float], ncols: int = 1) -> tuple[Any, list[
 def axes_or_new(ax: Any, figsize: tuple[float, float]) -> Any:
     """``ax`` itself, or the axes of a new pyplot figure (the caller's backend) when None."""
     if ax is not None:
+        check_has(ax, "ax", ("add_patch", "plot", "figure"), "a matplotlib Axes")
         return ax
     matplotlib_module()
     import matplotlib.pyplot as plt
@@ -99,6 +119,8 @@ def scale_for(values: Sequence[float] | np.ndarray) -> str:
 
 def figure_png(figure: Any, *, dpi: int = DEFAULT_DPI) -> bytes:
     """The figure rendered as PNG bytes (nothing written, no backend selected)."""
+    check_has(figure, "figure", ("savefig",), "a matplotlib Figure")
+    check_int(dpi, "dpi", minimum=1, maximum=MAX_DPI)
     buffer = io.BytesIO()
     figure.savefig(buffer, format="png", dpi=dpi, bbox_inches="tight")
     return buffer.getvalue()

@@ -9,6 +9,7 @@ import numpy as np
 
 from uwbloc.plot._style import (
     axes_or_new,
+    check_has,
     legend_outside,
     new_figure,
     plain_ticks,
@@ -98,6 +99,7 @@ def plot_experiment(result: ExperimentTable, *, ax: Any = None, method: str | No
     -------
     matplotlib.axes.Axes
     """
+    check_has(result, "result", ("plot_kind", "rows", "name"), "an ExperimentResult")
     kind = result.plot_kind
     ax = axes_or_new(ax, (8.0, 4.5))
     if kind == "grid":
@@ -113,6 +115,7 @@ def plot_experiment(result: ExperimentTable, *, ax: Any = None, method: str | No
 
 def experiment_figure(result: ExperimentTable) -> Any:
     """A :class:`~matplotlib.figure.Figure` (outside pyplot) with the experiment's figure."""
+    check_has(result, "result", ("plot_kind", "rows", "name"), "an ExperimentResult")
     if result.plot_kind == "grid":
         methods = _methods(result)
         fig, axes = new_figure((5.2 * len(methods), 4.4), ncols=len(methods))

@@ -9,7 +9,7 @@ from numpy.typing import ArrayLike
 
 from uwbloc._validation import as_float_array, check_finite
 from uwbloc.localization.uncertainty import error_ellipse
-from uwbloc.plot._style import axes_or_new, legend_outside, plain_ticks
+from uwbloc.plot._style import axes_or_new, check_has, legend_outside, plain_ticks
 
 if TYPE_CHECKING:
     from uwbloc.localization.result import LocalizationResult
@@ -70,6 +70,15 @@ def plot_localization(
         )
     check_finite(anchors, "anchors_m")
     check_finite(ranges, "ranges_m")
+    if result is not None:
+        check_has(
+            result, "result", ("position_m", "covariance_m2", "method"), "a LocalizationResult"
+        )
+    truth = None
+    if true_position_m is not None:
+        truth = as_float_array(true_position_m, "true_position_m")
+        if truth.shape != (2,):
+            raise ValueError(f"`true_position_m` must have shape (2,), got {truth.shape}")
     if not 0 < confidence < 1:
         raise ValueError(f"`confidence` must lie in (0, 1), got {confidence}")
     from matplotlib.patches import Circle
@@ -91,8 +100,7 @@ def plot_localization(
     ax.plot(anchors[:, 0], anchors[:, 1], "^", color="tab:blue", ms=7, label="way-points")
     for i, a in enumerate(anchors):
         ax.annotate(str(i + 1), tuple(a), textcoords="offset points", xytext=(5, -10), fontsize=8)
-    if true_position_m is not None:
-        truth = as_float_array(true_position_m, "true_position_m").reshape(2)
+    if truth is not None:
         ax.plot(*truth, "o", ms=7, mfc="none", mec="tab:green", mew=1.5, label="true node")
     ellipse = None
     if result is not None:
@@ -164,7 +172,9 @@ def _zoom_inset(
     inset.add_patch(_ellipse(result.covariance_m2, position, confidence))
     inset.plot(*position, "x", color="tab:red", ms=8, mew=1.5)
     if true_position_m is not None:
-        truth = as_float_array(true_position_m, "true_position_m").reshape(2)
+        truth = as_float_array(true_position_m, "true_position_m")
+        if truth.shape != (2,):
+            raise ValueError(f"`true_position_m` must have shape (2,), got {truth.shape}")
         inset.plot(*truth, "o", ms=7, mfc="none", mec="tab:green", mew=1.5)
     inset.set_xlim(position[0] - half, position[0] + half)
     inset.set_ylim(position[1] - half, position[1] + half)

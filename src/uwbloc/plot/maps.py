@@ -6,7 +6,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from uwbloc.plot._style import axes_or_new, legend_outside, plain_ticks
+from uwbloc._validation import as_float_array
+from uwbloc.plot._style import axes_or_new, check_has, legend_outside, plain_ticks
 
 if TYPE_CHECKING:
     from uwbloc.planning.flight_plan import FlightPlan
@@ -61,6 +62,21 @@ def plot_plan(
     -------
     matplotlib.axes.Axes
     """
+    check_has(plan, "plan", ("path_m", "waypoints_m", "planner"), "a FlightPlan")
+    if area_m is not None:
+        area = as_float_array(area_m, "area_m")
+        if area.shape != (2,) or not np.all(np.isfinite(area) & (area > 0)):
+            raise ValueError(f"`area_m` must be (width, height) > 0 in metres, got {area_m!r}")
+    if (sensors_m is None) != (errors_m is None):
+        raise ValueError("`sensors_m` and `errors_m` go together: give both or neither")
+    if sensors_m is not None:
+        sensors_m = as_float_array(sensors_m, "sensors_m")
+        errors_m = as_float_array(errors_m, "errors_m")
+        if sensors_m.ndim != 2 or sensors_m.shape[1] != 2 or errors_m.shape != sensors_m.shape[:1]:
+            raise ValueError(
+                f"`sensors_m` must have shape (n, 2) and `errors_m` (n,), got {sensors_m.shape} "
+                f"and {errors_m.shape}"
+            )
     ax = axes_or_new(ax, MAP_SIZE_IN)
     _area(ax, area_m)
     ax.plot(plan.path_m[:, 0], plan.path_m[:, 1], lw=0.8, color="tab:blue", label="flight path")
@@ -77,7 +93,7 @@ def plot_plan(
         if plan.bound_m is not None:
             title += f", error bound {plan.bound_m:.2f} m"
     if sensors_m is not None and errors_m is not None:
-        suffix = _draw_sensor_errors(ax, np.asarray(sensors_m), np.asarray(errors_m))
+        suffix = _draw_sensor_errors(ax, sensors_m, errors_m)
         title = title + suffix if title is not None else suffix
     ax.set_title(title)
     legend_outside(ax)
@@ -134,6 +150,7 @@ def plot_mission(report: MissionReport, *, ax: Any = None, title: str | None = N
     -------
     matplotlib.axes.Axes
     """
+    check_has(report, "report", ("nodes", "path_m", "config"), "a MissionReport")
     ax = axes_or_new(ax, MAP_SIZE_IN)
     _area(ax, report.config.area_m)
     path = np.asarray(report.path_m)

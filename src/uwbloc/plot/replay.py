@@ -13,9 +13,11 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from uwbloc._validation import check_positive_scalar
 from uwbloc.io.geojson import ellipse_ring_m
 from uwbloc.plot._style import (
     axes_or_new,
+    check_has,
     legend_outside,
     matplotlib_module,
     plain_ticks,
@@ -52,6 +54,10 @@ class ReplayView(Protocol):
     def windows(self) -> Any: ...
 
 
+def _check_replay(replay: Any) -> None:
+    check_has(replay, "replay", ("track_m", "waypoints_m", "estimate"), "a FlightReplay")
+
+
 def _estimate_layers(replay: ReplayView, ax: Any, *, windows: bool) -> None:
     position = np.asarray(replay.estimate.position_m, dtype=float)
     if windows and replay.n_windows:
@@ -67,6 +73,7 @@ def _estimate_layers(replay: ReplayView, ax: Any, *, windows: bool) -> None:
 
 def plot_replay_map(replay: ReplayView, ax: Any = None) -> Any:
     """The flight: GPS track, way-points, take-off point, estimate with its ellipse, truth."""
+    _check_replay(replay)
     ax = axes_or_new(ax, (6.5, 5.5))
     track = replay.track_m
     ax.plot(track[:, 0], track[:, 1], color="0.6", lw=0.7, label="GPS track")
@@ -84,6 +91,8 @@ def plot_replay_map(replay: ReplayView, ax: Any = None) -> Any:
 
 def plot_replay_zoom(replay: ReplayView, ax: Any = None, *, half_width_m: float = 4.0) -> Any:
     """Close-up of the estimate: its 95 % ellipse, the window estimates, the truth."""
+    _check_replay(replay)
+    check_positive_scalar(half_width_m, "half_width_m")
     ax = axes_or_new(ax, (6.5, 5.5))
     _estimate_layers(replay, ax, windows=True)
     centre = np.asarray(replay.estimate.position_m, dtype=float)
@@ -102,6 +111,7 @@ def plot_replay_zoom(replay: ReplayView, ax: Any = None, *, half_width_m: float 
 
 def plot_replay_errors(replay: ReplayView, ax: Any = None) -> Any:
     """Window error against alpha sum (FWF Fig. 13's view); needs the truth."""
+    _check_replay(replay)
     ax = axes_or_new(ax, (6.5, 5.5))
     errors, inside = replay.window_error_m, replay.window_inside_95
     if errors is None or inside is None or not replay.n_windows:
@@ -137,6 +147,7 @@ def plot_replay_errors(replay: ReplayView, ax: Any = None) -> Any:
 def replay_figure(replay: ReplayView, *, title: str = "") -> Any:
     """A :class:`~matplotlib.figure.Figure` (outside pyplot) with the map, the close-up and the
     error panel, stacked (each legend to the right of its axes)."""
+    _check_replay(replay)
     matplotlib_module()
     from matplotlib.figure import Figure
 

@@ -186,22 +186,17 @@ def simulate_session(
         if duty_cycle is None:
             yield env.timeout(listen)
         else:
-            # No WUR: the UWB receiver polls for the drone for duty_cycle of every period.
-            elapsed = 0.0
-            while elapsed < listen:
-                period = min(DUTY_PERIOD_S, listen - elapsed)
-                node.meter.spend(
-                    NodeState.LISTENING, duty_cycle * period, mcu="sleep", uwb="rx", wur="off"
-                )
-                node.meter.spend(
-                    NodeState.LISTENING,
-                    (1 - duty_cycle) * period,
-                    mcu="sleep",
-                    uwb="sleep",
-                    wur="off",
-                )
-                yield env.timeout(period)
-                elapsed += period
+            # No WUR: the UWB receiver polls for the drone for duty_cycle of every period
+            # (DUTY_PERIOD_S). Nothing else happens while the node listens, so the polls are
+            # booked at once: the same energy as one event per period, without a year's
+            # worth of events at MAX_LISTEN_S.
+            node.meter.spend(
+                NodeState.LISTENING, duty_cycle * listen, mcu="sleep", uwb="rx", wur="off"
+            )
+            node.meter.spend(
+                NodeState.LISTENING, (1 - duty_cycle) * listen, mcu="sleep", uwb="sleep", wur="off"
+            )
+            yield env.timeout(listen)
             node.rested_since = env.now
         leg_s = length / n / speed_m_s
         for _ in range(n):

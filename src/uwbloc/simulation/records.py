@@ -118,6 +118,10 @@ def fix_weights(
     flight log carries - reproduces the fix. ``node.localize_kwargs`` holds these plus ``method``
     and the start point ``x0_m``.
     """
+    if not isinstance(records, Sequence) or not all(isinstance(r, RangingRecord) for r in records):
+        raise TypeError("`records` must be a sequence of RangingRecord (MissionReport.records_for)")
+    if config is not None and not isinstance(config, MissionConfig):
+        raise TypeError(f"`config` must be a MissionConfig, got {type(config).__name__}")
     cfg = config or MissionConfig()
     times = [r.time_s for r in records]
     span = max(times) - min(times) if times else 0.0
