@@ -57,12 +57,15 @@ class DutyCycleLimiter:
 
     def earliest_start(self, now_s: float, airtime_s: float) -> float:
         """Earliest time >= ``now_s`` a transmission of ``airtime_s`` may start."""
-        budget = self.limit * self.window_s * (1.0 - 1e-9)  # float slack: never above
-        if airtime_s > budget:
+        if airtime_s > self.limit * self.window_s:
             raise ValueError(
-                f"a {airtime_s:g} s transmission exceeds the {budget:g} s budget of a "
-                f"{self.window_s:g} s window at duty cycle {self.limit:g}"
+                f"a {airtime_s:g} s transmission exceeds the {self.limit * self.window_s:g} s "
+                f"budget of a {self.window_s:g} s window at duty cycle {self.limit:g}"
             )
+        # Scheduled against a budget a hair below the limit, so that rounding in the sums never
+        # puts a window above it. A transmission that fills the whole budget (legal: the rule
+        # is "at most") then waits until the window holds nothing else.
+        budget = self.limit * self.window_s * (1.0 - 1e-9)
         if self.limit >= 1:
             return now_s
         window_start = now_s + airtime_s - self.window_s
@@ -79,7 +82,9 @@ class DutyCycleLimiter:
                 return max(s, window_start) + excess - airtime_s + self.window_s
             excess -= inside
             window_start = e
-        return now_s  # pragma: no cover - the budget check above makes this unreachable
+        # Only a transmission filling the whole budget gets here: it waits until the old
+        # airtime has left the window entirely (window_start is the last one's end).
+        return max(now_s, window_start - airtime_s + self.window_s)
 
     def record(self, start_s: float, airtime_s: float, requested_s: float) -> None:
         """Account a transmission that started at ``start_s`` (asked for at ``requested_s``)."""

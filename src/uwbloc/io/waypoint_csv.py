@@ -20,8 +20,10 @@ metres and degrees.
 Header names are case-insensitive and may carry surrounding spaces and a UTF-8 byte-order mark
 (as spreadsheet programs write them). Lines that are blank or start with ``#`` are skipped. Errors
 name the file, the line (counted in the file, comments included) and the column: a header naming
-a column twice (which one to use would be a guess), a non-numeric or non-finite cell, a latitude
-outside [-90, 90] or a longitude outside [-180, 180] degrees.
+a column twice (which one to use would be a guess), a row with fewer cells than the header or
+with more non-empty ones (decimal commas, ``1,5``, would otherwise shift the columns), a
+non-numeric or non-finite cell, a latitude outside [-90, 90] or a longitude outside [-180, 180]
+degrees; a file that is not UTF-8 text.
 """
 
 from __future__ import annotations

@@ -173,7 +173,9 @@ def localize(
     invalid : {"auto", "raise", "flag"}
         Problems holding NaN/inf, negative ranges or non-positive sigma: ``"raise"`` a
         ``ValueError``, or ``"flag"`` them ``INVALID_INPUT`` (NaN estimate, ``success=False``)
-        and solve the rest. ``"auto"`` raises for a single problem and flags inside a batch.
+        and solve the rest. ``"auto"`` raises for a single problem and flags inside a batch. A
+        ``sigma_m``/``anchor_sigma_m`` without batch axes (a scalar, ``(N,)`` or ``(2,)``) is one
+        value shared by every problem: a bad one always raises.
     side : {"below", "above"}, optional
         3-D way-points only: which of two mirror-image minima to return (the lower or the
         higher one). Required with N = 3 way-points in 3-D. Default: the lower-cost one, or

@@ -367,7 +367,8 @@ class Waypoints:
         slant_ranges_m : array_like, shape (..., N)
         origin : (lat_deg, lon_deg, height_m), optional
             Origin of the ENU frame. Default: the first way-point's latitude/longitude on the
-            ground (the paper uses the take-off point, Sec. 5.2).
+            ground (the paper uses the take-off point, Sec. 5.2). Latitudes must lie in
+            [-90, 90] and longitudes in [-180, 180] degrees (as in the CSV reader).
         sigma_m, altitude_sigma_m, anchor_sigma_m : array_like, optional
             Slant-range, barometer and GPS (per horizontal axis) standard deviations; see
             :meth:`from_slant_ranges`. FWF's GPS: a horizontal RMSE of 0.6 m.
