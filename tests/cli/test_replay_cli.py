@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -34,6 +35,9 @@ def test_replay_text_prints_the_fig13_table(log_path, capsys):
     text = capsys.readouterr().out
     for words in ("take-off", "estimate", "lat ", "95 % ellipse", "error by alpha sum", "120-180"):
         assert words in text
+    # "705 of 3 way-points" read as a share; and the short slants were counted, not explained.
+    assert re.search(r"windows +\d+ of 3 way-points each", text)
+    assert re.search(r"; \d+ more dropped: slant shorter than the height", text)
 
 
 def test_replay_out_writes_geojson_csv_png(log_path, tmp_path, capsys):
@@ -55,11 +59,22 @@ def test_replay_out_writes_geojson_csv_png(log_path, tmp_path, capsys):
     assert len(lines) == payload["window_summary"]["n_windows"] + 1
 
 
+def test_a_wider_alpha_sum_spaces_the_windows_wider(log_path, capsys):
+    """--min-alpha-sum beyond Eq. 4's 30 deg (the exact edge) gives wider windows."""
+    medians = []
+    for alpha in ("20", "45"):
+        assert main(["replay", log_path, "--json", "--min-alpha-sum", alpha]) == 0
+        windows = json.loads(capsys.readouterr().out)["windows"]
+        medians.append(float(np.median([w["alpha_sum_deg"] for w in windows])))
+    assert medians[1] > medians[0]
+
+
 @pytest.mark.parametrize(
     "flags",
     [
         ["--waypoints", "5"],
         ["--min-alpha-sum", "20"],
+        ["--min-alpha-sum", "45"],
         ["--gps-sigma-m", "0.3"],
         ["--range-bias", "0"],
         ["--range-bias", "-0.5"],
@@ -76,7 +91,7 @@ def test_replay_flags(log_path, capsys, flags):
     if "--waypoints" in flags:
         assert opts["n_waypoints"] == 5 and out["windows"][0]["n_waypoints"] == 5
     if "--min-alpha-sum" in flags:
-        assert opts["min_alpha_sum_deg"] == 20.0
+        assert opts["min_alpha_sum_deg"] == float(flags[1])
     if "--gps-sigma-m" in flags:
         assert opts["gps_sigma_m"] == 0.3
     if flags[:1] == ["--range-bias"] and flags[1] != "estimate":
@@ -125,7 +140,7 @@ def test_malformed_log_is_one_clear_line(tmp_path, capsys, text, match):
     "flags,match",
     [
         (["--waypoints", "2"], "argument --waypoints: must be an integer in [3, 50]"),
-        (["--min-alpha-sum", "45"], "argument --min-alpha-sum: must be a number in (0, 30]"),
+        (["--min-alpha-sum", "60"], "argument --min-alpha-sum: must be a number in (0, 60)"),
         (["--gps-sigma-m", "-1"], "argument --gps-sigma-m: must be a number in [0, 100]"),
         (["--truth-ahead-m", "nan"], "argument --truth-ahead-m: must be a number in [0, 1000]"),
         (["--range-bias", "11"], "argument --range-bias: must be 'auto', 'estimate' or metres"),
@@ -176,3 +191,34 @@ def test_mission_log_out_text(tmp_path, capsys):
     assert main(["mission", "--nodes", "2", "--log-out", str(logs)]) == 0
     assert "flight logs " in capsys.readouterr().out
     assert sorted(p.name for p in logs.iterdir()) == ["node_0.csv", "node_1.csv"]
+
+
+def test_log_format_hints_are_in_command_line_terms(tmp_path, capsys):
+    """The library's "use format 'csv'" and "select 'new-fix'" reach the user as flags."""
+    path = tmp_path / "headed.csv"
+    rows = [
+        f"{0.5 * k:.1f},20.0,{12.0 if k > 3 else 0.0},47.0,{8.0 + 1e-5 * k:.5f}" for k in range(20)
+    ]
+    path.write_text("time_s,range_m,altitude_m,latitude_deg,longitude_deg\n" + "\n".join(rows))
+    assert main(["replay", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "a headed CSV? add --format csv" in err and "`LOG`" in err
+    assert main(["replay", str(path), "--format", "csv", "--select", "marked"]) == 2
+    err = capsys.readouterr().err
+    assert "use --select new-fix instead" in err and "`log`" not in err
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["mission", "--nodes", "1"],
+        ["plan", "dir", "--no-plot"],
+        ["reproduce", "fig9a", "--trials", "5", "--no-plot"],
+        ["replay", "LOG", "--no-plot"],
+    ],
+)
+def test_quiet_hides_progress_not_where_the_files_went(argv, log_path, tmp_path, capsys):
+    """`replay -q --out DIR` wrote its files without saying so; every other command says."""
+    argv = [log_path if a == "LOG" else a for a in argv]
+    assert main([*argv, "--out", str(tmp_path), "-q"]) in (0, 1)
+    assert f"{tmp_path}" in next(ln for ln in capsys.readouterr().out.splitlines() if "wrote" in ln)

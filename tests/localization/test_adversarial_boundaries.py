@@ -1,8 +1,6 @@
 """Failures of the second adversarial pass (issue 12), at the localisation boundary.
 
 Each case was accepted or crashed before; now it gives a clear error or the right result.
-The solver-internal ones that remain are strict ``xfail`` tests naming the kernel: they fail
-once the kernel is fixed, as a reminder to turn them into plain tests.
 """
 
 from __future__ import annotations
@@ -195,28 +193,56 @@ def test_calibration_sigma_of_the_wrong_shape_is_named():
         uwbloc.calibrate_range_bias([1.0, 1.1], [1.0, 1.0], sigma_m=[1.0, 1.0, 1.0])
 
 
-# --- solver-internal failures, kept as reminders (see the adversarial report) ----------------
-KERNEL_SRLS = (
-    "solver kernel (_kernels3d/srls.py srls_weights): SR-LS weights use the absolute default "
-    "sigma 0.1 m in the scaled frame, so var**2 under/overflows far from metre scales"
-)
-
-
-@pytest.mark.xfail(strict=True, reason=KERNEL_SRLS)
-@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+# --- extreme scales of SR-LS and 3-D (fixed in the kernels, bd19dae; kept as regressions) ----
 @pytest.mark.parametrize("scale", [1e-100, 1e100])
 def test_srls_without_sigma_at_extreme_scales(batch, scale):
-    res = localize(batch.anchors_m * scale, batch.ranges_m * scale, method="srls")
+    """Was NaN with success=True: the SR-LS weights used the absolute default 0.1 m sigma."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        res = localize(batch.anchors_m * scale, batch.ranges_m * scale, method="srls")
     plain = localize(batch.anchors_m, batch.ranges_m, method="srls")
-    assert np.all(np.isfinite(res.position_m)) or not np.any(res.success)
+    assert np.all(res.success)
     np.testing.assert_allclose(res.position_m / scale, plain.position_m, atol=1e-6)
 
 
-@pytest.mark.xfail(strict=True, reason=KERNEL_SRLS + "; newton 3-D starts from SR-LS")
-@pytest.mark.filterwarnings("ignore::RuntimeWarning")
-@pytest.mark.parametrize("method", ["newton", "srls"])
-def test_3d_at_1e100_m_is_not_nan_with_success(method):
+@pytest.mark.parametrize("method", ["newton", "srls", "lm"])
+@pytest.mark.parametrize("scale", [1e-100, 1e100])
+def test_3d_at_extreme_scales_gives_the_scaled_answer(method, scale):
+    """Was NaN with success=True (newton, srls) and scipy's "Initial guess is outside of
+    provided bounds" (lm)."""
     anchors, ranges, nodes = _problems_3d()
-    res = localize(anchors * 1e100, ranges * 1e100, method=method)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        res = localize(anchors * scale, ranges * scale, method=method)
+    assert np.all(res.success)
+    np.testing.assert_allclose(res.position_m / scale, nodes, atol=1e-6)
+
+
+# --- solver-internal failures still open, kept as reminders (strict: they fail once fixed) ----
+@pytest.mark.xfail(
+    strict=True,
+    reason="solver kernel (_kernels3d/srls.py srls_weights): a huge common sigma (>= ~1e100 m) "
+    "overflows var = u^2 (4 r^2 + 2 (ref u)^2) once ref is capped at _SIGMA_CEILING; a sigma "
+    "far above the ranges means equal weights, as at 1e10 m",
+)
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+@pytest.mark.parametrize("sigma", [1e100, 1e200])
+def test_srls_with_a_huge_common_sigma_has_equal_weights(batch, sigma):
+    res = localize(batch.anchors_m, batch.ranges_m, method="srls", sigma_m=sigma)
+    # sigma >> r: var(r^2) = 4 r^2 sigma^2 + 2 sigma^4 ~ 2 sigma^4, the same for every range
+    plain = localize(batch.anchors_m, batch.ranges_m, method="srls", sigma_m=1e10)
     assert np.all(np.isfinite(res.position_m[res.success]))
-    np.testing.assert_allclose(res.position_m / 1e100, nodes, atol=1e-6)
+    np.testing.assert_allclose(res.position_m, plain.position_m, atol=1e-6)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="solver kernel (_kernels/scalar_solve.py): coordinates near the float maximum "
+    "(~5e307 m) overflow the scalar path's sums: NaN position with success=True",
+)
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+def test_coordinates_near_the_float_maximum_are_never_a_nan_success():
+    anchors = np.array([[65.28, -36.07], [58.97, -42.75], [45.74, -89.75], [63.78, -68.26]])
+    ranges = np.array([38.95, 31.72, 47.28, 42.56])
+    res = localize(anchors * 1e306, ranges * 1e306)
+    assert not res.success or np.all(np.isfinite(res.position_m))

@@ -69,13 +69,16 @@ def _print_text(replay: FlightReplay) -> None:
             f"take-off       at {log['takeoff_time_s']:.1f} s (barometer reads "
             f"{log['ground_altitude_m']:.2f} m on the ground); {log['airborne_rows']} rows airborne"
         )
-    origin = "take-off point" if wp.origin == "takeoff" else "first fix (no ground phase)"
+    origin = "take-off point" if wp.origin == "takeoff" else "first fix: no ground phase"
     print(
         f"ENU origin     lat {wp.frame.latitude_deg:.7f} deg, lon {wp.frame.longitude_deg:.7f} "
         f"deg ({origin})"
     )
     rule = "one per new GPS fix while airborne" if wp.selection == "new-fix" else "marked"
-    short = f"; {wp.short_slant} with a slant shorter than the height" if wp.short_slant else ""
+    fate = "dropped" if wp.selection == "new-fix" else "clipped to r = 0"
+    short = (
+        f"; {wp.short_slant} more {fate}: slant shorter than the height" if wp.short_slant else ""
+    )
     print(f"way-points     {wp.n_waypoints} ({rule}){short}")
     if replay.range_bias_m:
         print(f"range bias     {replay.range_bias_m:+.3f} m (removed from every slant range)")
@@ -98,8 +101,8 @@ def _print_text(replay: FlightReplay) -> None:
     summary = replay.as_dict(windows=False)["window_summary"]
     opts = replay.options
     print(
-        f"windows        {replay.n_windows} of {opts['n_waypoints']} way-points (policy edge for "
-        f"an alpha sum of {opts['min_alpha_sum_deg']:g} deg)"
+        f"windows        {replay.n_windows} of {opts['n_waypoints']} way-points each (policy "
+        f"edge for an alpha sum of {opts['min_alpha_sum_deg']:g} deg)"
     )
     if replay.truth_m is not None and replay.n_windows:
         print(
@@ -157,7 +160,7 @@ def run(args: argparse.Namespace) -> int:
         _print_text(replay)
     if out:
         written = _write(replay, out, not args.no_plot)
-        if not (args.json or args.quiet):
+        if not args.json:  # -q quiets progress only, as in every other command
             print("wrote          " + ", ".join(written))
     return 0 if replay.estimate.success else 1
 
@@ -172,7 +175,7 @@ def register(sub: Any) -> None:
         "policy's windows of N way-points (FWF Figs. 12-13).",
     )
     p.add_argument("log", help="the log file (FWF's 10-column CSV, or a headed CSV)")
-    p.add_argument("--format", choices=FORMATS, default="fwf", help="log format (default fwf)")
+    p.add_argument("--format", choices=FORMATS, default="fwf", help="log format")
     p.add_argument(
         "--waypoints",
         type=int_in(3, MAX_REPLAY_WAYPOINTS),
@@ -182,10 +185,11 @@ def register(sub: Any) -> None:
     )
     p.add_argument(
         "--min-alpha-sum",
-        type=number_in(0.0, 30.0, low_open=True),
+        type=number_in(0.0, 60.0, low_open=True, high_open=True),
         default=30.0,
         metavar="DEG",
-        help="alpha sum whose Eq. 4 triangle edge spaces a window's way-points [deg]",
+        help="alpha sum whose triangle edge (Eq. 4 up to 30 deg, the exact wide-angle edge "
+        "beyond, as mission --alpha-sum) spaces a window's way-points [deg]",
     )
     p.add_argument(
         "--truth-ahead-m",
@@ -230,4 +234,11 @@ def register(sub: Any) -> None:
     p.add_argument("--no-plot", action="store_true", help="with --out: no PNG")
     p.add_argument("--no-windows", action="store_true", help="with --json: leave out the windows")
     add_output_flags(p, json_help="print one JSON object")
-    p.set_defaults(func=run, flag_names={"path": "LOG", "log": "LOG"})
+    p.set_defaults(
+        func=run,
+        flag_names={"path": "LOG", "log": "LOG"},
+        flag_phrases={
+            "use format 'csv'": "add --format csv",
+            "select 'new-fix' instead": "use --select new-fix instead",
+        },
+    )

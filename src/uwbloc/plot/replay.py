@@ -79,7 +79,10 @@ def plot_replay_map(replay: ReplayView, ax: Any = None) -> Any:
     ax.plot(track[:, 0], track[:, 1], color="0.6", lw=0.7, label="GPS track")
     wp = replay.waypoints_m
     ax.plot(wp[:, 0], wp[:, 1], ".", ms=2.5, color="tab:blue", label="way-points")
-    ax.plot(0.0, 0.0, "^", color="k", ms=7, label="origin (take-off)")
+    # A log that starts in the air (a simulated session) has its origin at the first fix.
+    origin = getattr(getattr(replay, "waypoints", None), "origin", "takeoff")
+    where = {"takeoff": "take-off", "first-fix": "first GPS fix"}.get(origin, "given")
+    ax.plot(0.0, 0.0, "^", color="k", ms=7, label=f"origin ({where})")
     _estimate_layers(replay, ax, windows=False)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set(xlabel="east [m]", ylabel="north [m]", title="flight and node estimate")
@@ -139,23 +142,30 @@ def plot_replay_errors(replay: ReplayView, ax: Any = None) -> Any:
         xlim=(0, 240),
     )
     ax.grid(True, alpha=0.3, which="both")
-    plain_ticks(ax, "x")
+    plain_ticks(ax)
     legend_outside(ax)
     return ax
 
 
 def replay_figure(replay: ReplayView, *, title: str = "") -> Any:
     """A :class:`~matplotlib.figure.Figure` (outside pyplot) with the map, the close-up and the
-    error panel, stacked (each legend to the right of its axes)."""
+    error panel, stacked (each legend to the right of its axes). Without the truth (no
+    ``truth_ahead_m``) there are no errors to draw: the map and the close-up only."""
     _check_replay(replay)
     matplotlib_module()
     from matplotlib.figure import Figure
 
-    figure = Figure(figsize=(9.0, 17.0), layout="constrained")
-    axes = figure.subplots(3, 1, gridspec_kw={"height_ratios": [1.2, 1.0, 0.8]})
+    with_errors = replay.window_error_m is not None and replay.n_windows > 0
+    if with_errors:
+        figure = Figure(figsize=(9.0, 17.0), layout="constrained")
+        axes = figure.subplots(3, 1, gridspec_kw={"height_ratios": [1.2, 1.0, 0.8]})
+    else:
+        figure = Figure(figsize=(9.0, 12.5), layout="constrained")
+        axes = figure.subplots(2, 1, gridspec_kw={"height_ratios": [1.2, 1.0]})
     plot_replay_map(replay, axes[0])
     plot_replay_zoom(replay, axes[1])
-    plot_replay_errors(replay, axes[2])
+    if with_errors:
+        plot_replay_errors(replay, axes[2])
     if title:
         figure.suptitle(title)
     return figure
