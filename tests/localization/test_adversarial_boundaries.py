@@ -218,31 +218,44 @@ def test_3d_at_extreme_scales_gives_the_scaled_answer(method, scale):
     np.testing.assert_allclose(res.position_m / scale, nodes, atol=1e-6)
 
 
-# --- solver-internal failures still open, kept as reminders (strict: they fail once fixed) ----
-@pytest.mark.xfail(
-    strict=True,
-    reason="solver kernel (_kernels3d/srls.py srls_weights): a huge common sigma (>= ~1e100 m) "
-    "overflows var = u^2 (4 r^2 + 2 (ref u)^2) once ref is capped at _SIGMA_CEILING; a sigma "
-    "far above the ranges means equal weights, as at 1e10 m",
-)
-@pytest.mark.filterwarnings("ignore::RuntimeWarning")
 @pytest.mark.parametrize("sigma", [1e100, 1e200])
 def test_srls_with_a_huge_common_sigma_has_equal_weights(batch, sigma):
-    res = localize(batch.anchors_m, batch.ranges_m, method="srls", sigma_m=sigma)
+    """Was an overflow in the SR-LS weights (var = u^2 (4 r^2 + 2 (ref u)^2) past 1e308)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        res = localize(batch.anchors_m, batch.ranges_m, method="srls", sigma_m=sigma)
     # sigma >> r: var(r^2) = 4 r^2 sigma^2 + 2 sigma^4 ~ 2 sigma^4, the same for every range
     plain = localize(batch.anchors_m, batch.ranges_m, method="srls", sigma_m=1e10)
     assert np.all(np.isfinite(res.position_m[res.success]))
     np.testing.assert_allclose(res.position_m, plain.position_m, atol=1e-6)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="solver kernel (_kernels/scalar_solve.py): coordinates near the float maximum "
-    "(~5e307 m) overflow the scalar path's sums: NaN position with success=True",
-)
-@pytest.mark.filterwarnings("ignore::RuntimeWarning")
-def test_coordinates_near_the_float_maximum_are_never_a_nan_success():
+@pytest.mark.parametrize("method", ["newton", "srls", "lm"])
+@pytest.mark.parametrize("batched", [False, True])
+def test_coordinates_near_the_float_maximum_give_the_scaled_answer(method, batched):
+    """Was NaN with success=True (the centroid's sum overflowed) and, at 1.5e306, a batch
+    flagged INVALID_INPUT for finite input (the NaN check's sum overflowed)."""
     anchors = np.array([[65.28, -36.07], [58.97, -42.75], [45.74, -89.75], [63.78, -68.26]])
     ranges = np.array([38.95, 31.72, 47.28, 42.56])
-    res = localize(anchors * 1e306, ranges * 1e306)
-    assert not res.success or np.all(np.isfinite(res.position_m))
+    plain = localize(anchors, ranges, method=method).position_m
+    if batched:
+        anchors, ranges = np.stack([anchors] * 3), np.stack([ranges] * 3)
+    for scale in (1e306, 1.5e306):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            res = localize(anchors * scale, ranges * scale, method=method)
+        assert np.all(res.success)
+        np.testing.assert_allclose(
+            res.position_m / scale, np.broadcast_to(plain, res.position_m.shape), atol=1e-9
+        )
+
+
+def test_3d_coordinates_near_the_float_maximum_give_the_scaled_answer():
+    anchors, ranges, nodes = _problems_3d()
+    peak = max(np.abs(anchors).max(), ranges.max())
+    scale = 1.5e308 / peak / 4.0
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        res = localize(anchors * scale, ranges * scale)
+    assert np.all(res.success)
+    np.testing.assert_allclose(res.position_m / scale, nodes, atol=1e-6)

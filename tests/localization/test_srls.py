@@ -136,7 +136,7 @@ def test_method_srls_matches_the_kernel_and_its_cost_minimum_in_2d():
     assert res.position_m.shape == (200, 2)
     assert np.all(res.success)
     sigma = 0.1
-    w = srls.srls_weights(problems.ranges_m, sigma)
+    w = srls.srls_weights(problems.ranges_m.T, sigma).T  # the kernel's layout is (N, B)
     for k in range(0, 200, 20):
         a, r = problems.anchors_m[k], problems.ranges_m[k]
         starts = [res.position_m[k], problems.nodes_m[k], a.mean(axis=0)]

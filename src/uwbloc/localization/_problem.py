@@ -171,8 +171,8 @@ class Batch:
             r = np.where(bad, 1.0, r)
             s = None if s is None else np.where(bad, 1.0, s)
             sa = None if sa is None else np.where(bad, 0.0, sa)
-        centre_x = rowsum(ax) / n
-        centre_y = rowsum(ay) / n
+        centre_x = column_mean(ax, n)
+        centre_y = column_mean(ay, n)
         ax -= centre_x
         ay -= centre_y
         scale = problem_scale((ax, ay), r)
@@ -195,6 +195,17 @@ class Batch:
         if chunk.weighted:
             _set_weights(chunk, self.default_sigma_m if s is None else s, sa)
         return chunk
+
+
+def column_mean(column: FloatArray, n: int) -> FloatArray:
+    """Mean of each (N, m) column; summed after dividing where the plain sum overflows."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        centre = rowsum(column) / n
+    lost = ~np.isfinite(centre)
+    if np.any(lost):
+        # Coordinates near the float maximum (~1e307 m): the sum of N of them is inf.
+        centre[lost] = rowsum(column[:, lost] / n)
+    return centre
 
 
 def problem_scale(coords: Sequence[FloatArray], r: FloatArray) -> FloatArray:
@@ -254,13 +265,27 @@ def _invalid(
 ) -> np.ndarray:
     """Problems (columns) holding NaN/inf, a negative range or sigma, or a bad anchor sigma."""
     # One pass finds NaN/inf anywhere in a problem: they survive the sum.
-    bad = ~np.isfinite(rowsum(ax + ay + r)) | (_rowmin(r) < 0)
+    bad = not_finite(ax, ay, r) | (_rowmin(r) < 0)
     if s is not None:
-        bad |= ~np.isfinite(rowsum(s)) | (_rowmin(s) <= 0)
+        bad |= not_finite(s) | (_rowmin(s) <= 0)
     if sa is not None:
         flat = sa.reshape(-1, sa.shape[-1])
-        bad |= ~np.isfinite(np.sum(flat, axis=0)) | (np.min(flat, axis=0) < 0)
+        bad |= not_finite(flat) | (np.min(flat, axis=0) < 0)
     return bad
+
+
+def not_finite(*columns: FloatArray) -> np.ndarray:
+    """Problems (columns) holding NaN or inf in any of ``columns`` (each (N, m))."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        total = columns[0] if len(columns) == 1 else sum(columns[1:], columns[0])
+        suspect = ~np.isfinite(rowsum(total))
+    if np.any(suspect):
+        # The fast sum also overflows for finite values near the float maximum: look again.
+        cols = np.flatnonzero(suspect)
+        suspect[cols] = ~np.all(
+            np.logical_and.reduce([np.isfinite(c[:, cols]) for c in columns]), axis=0
+        )
+    return suspect
 
 
 def prepare(

@@ -53,6 +53,8 @@ from uwbloc.localization._problem import (
     InvalidPolicy,
     _raise_bad_shared_sigma,
     _raise_first_problem,
+    column_mean,
+    not_finite,
     problem_scale,
 )
 from uwbloc.localization.result import AMBIGUITY_CHI2, LocalizationResult, Status
@@ -207,9 +209,9 @@ def _solve_chunk(
     r = np.ascontiguousarray(r_m.T)
     s = None if sigma is None else np.ascontiguousarray(sigma.T)
     h = height
-    bad = ~np.isfinite(np.sum(axes[0] + axes[1] + axes[2] + r, axis=0)) | (np.min(r, axis=0) < 0)
+    bad = not_finite(*axes, r) | (np.min(r, axis=0) < 0)
     if s is not None:
-        bad |= ~np.isfinite(np.sum(s, axis=0)) | (np.min(s, axis=0) <= 0)
+        bad |= not_finite(s) | (np.min(s, axis=0) <= 0)
     if h is not None:
         bad |= ~np.isfinite(h)
     if np.any(bad):
@@ -221,7 +223,7 @@ def _solve_chunk(
     k = 3 if h is None else 2
     size = r.shape[1]
     # The scaled frame of _problem: centred on the way-points, divided by the problem's size.
-    centre = np.stack([np.mean(c, axis=0) for c in axes[:k]])
+    centre = np.stack([column_mean(c, c.shape[0]) for c in axes[:k]])
     coords = [axes[j] - centre[j] for j in range(k)]
     # The height offsets of a known-height fit count towards the size, as the ranges do.
     extra = [] if h is None else [axes[2] - h]

@@ -93,6 +93,11 @@ def shaped(
 ) -> LocalizationResult:
     """Give flat (B, ...) outputs the batch's leading shape."""
     shape, n = batch.batch_shape, batch.n_waypoints
+    # A safety net: an estimate that is not finite is never a success (a valid problem cannot
+    # produce one in the scaled frame, but a silent NaN must not pass as converged).
+    lost = ~np.all(np.isfinite(position), axis=-1) & ((status & int(Status.INVALID_INPUT)) == 0)
+    if np.any(lost):
+        status = status | np.where(lost, int(Status.MAX_ITERATIONS), 0)
     return LocalizationResult(
         position_m=position.reshape(*shape, 2),
         cost=cost.reshape(shape),

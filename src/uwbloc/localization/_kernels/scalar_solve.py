@@ -335,8 +335,12 @@ def _solve(
             alt_x = alt_y = math.nan
     else:
         alt_x = alt_y = math.nan
+    px = x * scale + cx
+    py = y * scale + cy
+    if not (math.isfinite(px) and math.isfinite(py)):
+        return _FAIL  # the batch path reports it (never a NaN success)
     return (
-        True, x * scale + cx, y * scale + cy, cost * scale * scale, nit, status,
+        True, px, py, cost * scale * scale, nit, status,
         jxx, jxy, jyy, alt_x, alt_y, gap,
     )  # fmt: skip
 

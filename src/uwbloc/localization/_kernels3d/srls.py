@@ -86,28 +86,29 @@ class SrlsSolution:
     hard: np.ndarray
 
 
-# srls_weights' guards: the largest sigma (in the scaled frame) it squares, the smallest sigma
-# relative to a problem's largest, and the smallest relative variance it inverts.
-_SIGMA_CEILING = 1e100
+# srls_weights' guards: the smallest sigma relative to a problem's largest range or sigma, and
+# the smallest relative variance it inverts.
 _RELATIVE_SIGMA_FLOOR = 1e-75
 _VARIANCE_FLOOR = 1e-300
 
 
 def srls_weights(r: FloatArray, sigma: FloatArray | float) -> FloatArray:
-    """Weights making SR-LS approximate ML: ``1 / var(r_i^2)``.
+    """Weights making SR-LS approximate ML: ``1 / var(r_i^2)``, for ranges ``r`` of shape (N, B).
 
     For ``r = d + e``, ``e ~ N(0, sigma^2)``: ``var(r^2) = 4 d^2 sigma^2 + 2 sigma^4``; the
     measured ``r`` stands in for ``d``. (Equal-sigma problems get the 1/r^2 weighting of the
     literature, kept finite at r = 0.) The weights are returned up to a common factor per
     problem, which leaves the SR-LS minimiser unchanged.
     """
-    # Only the weights' ratios matter to the minimiser: each problem's sigmas are taken relative
-    # to its largest, so nothing overflows or underflows at any scale (1e-200 m to 1e200 m).
+    # Only the weights' ratios matter to the minimiser: each problem's ranges and sigmas are
+    # taken relative to its largest range or sigma, so every factor below is <= 1 and nothing
+    # overflows at any scale or sigma (var = scale^4 * u^2 (4 rho^2 + 2 u^2)).
     s = np.broadcast_to(np.asarray(sigma, dtype=np.float64), r.shape)
-    ref = np.minimum(np.max(s, axis=0), _SIGMA_CEILING)
-    ref = np.where(ref > 0, ref, 1.0)
-    u = np.maximum(s / ref, _RELATIVE_SIGMA_FLOOR)
-    var = u * u * (4.0 * r * r + 2.0 * np.square(ref * u))
+    scale = np.maximum(np.max(s, axis=0), np.max(np.abs(r), axis=0))
+    scale = np.where((scale > 0) & np.isfinite(scale), scale, 1.0)
+    u = np.maximum(s / scale, _RELATIVE_SIGMA_FLOOR)
+    rho = r / scale
+    var = u * u * (4.0 * rho * rho + 2.0 * u * u)
     return 1.0 / np.maximum(var, _VARIANCE_FLOOR)
 
 
