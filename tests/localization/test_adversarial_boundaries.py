@@ -230,6 +230,18 @@ def test_srls_with_a_huge_common_sigma_has_equal_weights(batch, sigma):
     np.testing.assert_allclose(res.position_m, plain.position_m, atol=1e-6)
 
 
+@pytest.mark.parametrize("sigma", [1e-100, 1e-300])
+def test_srls_with_a_tiny_common_sigma_has_the_usual_weights(batch, sigma):
+    """Was 6-16 m off with success=True (weights ~1e150 overflowed SR-LS's squared sums;
+    found by benchmarks/adversarial_pass.py). A common sigma cancels from the weights' ratios."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        res = localize(batch.anchors_m, batch.ranges_m, method="srls", sigma_m=sigma)
+    plain = localize(batch.anchors_m, batch.ranges_m, method="srls", sigma_m=0.1)
+    assert np.all(res.success)
+    np.testing.assert_allclose(res.position_m, plain.position_m, atol=1e-6)
+
+
 @pytest.mark.parametrize("method", ["newton", "srls", "lm"])
 @pytest.mark.parametrize("batched", [False, True])
 def test_coordinates_near_the_float_maximum_give_the_scaled_answer(method, batched):

@@ -106,3 +106,18 @@ def test_replay_zoom_half_width_is_checked(tmp_path, half_width_m):
     replay = uwbloc.replay_flight(uwbloc.read_flight_log(flight.write(tmp_path / "f.csv")))
     with pytest.raises(ValueError, match="`half_width_m` must be finite and > 0"):
         up.plot_replay_zoom(replay, Figure().subplots(), half_width_m=half_width_m)
+
+
+@pytest.mark.parametrize("scale", [1e20, 1e200])
+def test_the_zoom_inset_at_huge_coordinates_has_distinct_limits(scale):
+    """Was matplotlib's "identical low and high xlims" warning: the inset's half-width (from a
+    0.1 m ellipse) fell below the float spacing of the coordinates."""
+    import warnings
+
+    anchors, ranges = POS * scale, RANGES * scale
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ax = up.plot_localization(anchors, ranges, uwbloc.localize(anchors, ranges))
+    inset = ax.figure.axes[-1]
+    low, high = inset.get_xlim()
+    assert high > low

@@ -166,7 +166,10 @@ def _zoom_inset(
 
     inset = ax.inset_axes((1.2, 0.0, 0.5, 0.5))
     position = np.asarray(result.position_m, dtype=float)
-    half = 1.5 * max(ellipse.width, ellipse.height, 1e-6)
+    # At least a few float steps of the coordinates: a 0.1 m ellipse at 1e20 m is below them.
+    peak = float(np.max(np.abs(position))) if np.all(np.isfinite(position)) else 0.0
+    resolution = 1e6 * float(np.spacing(peak))
+    half = 1.5 * max(ellipse.width, ellipse.height, 1e-6, resolution)
     for a, r in zip(anchors, ranges, strict=True):
         inset.add_patch(Circle(tuple(a), float(r), fill=False, ls="--", lw=0.8, color="tab:blue"))
     inset.add_patch(_ellipse(result.covariance_m2, position, confidence))

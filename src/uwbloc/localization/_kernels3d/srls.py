@@ -109,7 +109,9 @@ def srls_weights(r: FloatArray, sigma: FloatArray | float) -> FloatArray:
     u = np.maximum(s / scale, _RELATIVE_SIGMA_FLOOR)
     rho = r / scale
     var = u * u * (4.0 * rho * rho + 2.0 * u * u)
-    return 1.0 / np.maximum(var, _VARIANCE_FLOOR)
+    var = np.maximum(var, _VARIANCE_FLOOR)
+    # Largest weight 1: SR-LS squares weighted sums, which would overflow at weights ~1e150.
+    return np.min(var, axis=0) / var
 
 
 def eig_sym2(sxx: FloatArray, sxy: FloatArray, syy: FloatArray) -> tuple[FloatArray, FloatArray]:
