@@ -19,6 +19,7 @@ import os
 import numpy as np
 
 from uwbloc._validation import as_path, check_int
+from uwbloc.io._text_lines import data_lines
 from uwbloc.io.flight_log import (
     DEFAULT_TAKEOFF_ALTITUDE_M,
     MAX_LOG_ROWS,
@@ -49,15 +50,7 @@ def read_flight_log_csv(
         raise ValueError(
             f"{where} is larger than {max_rows:,} rows can be; pass max_rows= to read it"
         )
-    try:
-        with file.open(newline="", encoding="utf-8-sig") as handle:
-            lines = [
-                (number, text)
-                for number, text in enumerate(handle, start=1)
-                if text.strip() and not text.lstrip().startswith("#")
-            ]
-    except UnicodeDecodeError:
-        raise ValueError(f"{where} is not UTF-8 text (a binary file?)") from None
+    lines = data_lines(file, where)
     if not lines:
         raise ValueError(f"{where} holds no rows (not even a header)")
     if len(lines) - 1 > max_rows:

@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from uwbloc._validation import as_path, check_choice
+from uwbloc.io._text_lines import data_lines
 from uwbloc.localization.uncertainty import DEFAULT_RANGE_SIGMA_M
 from uwbloc.localization.waypoints import Domain, ShortSlantPolicy, Waypoints
 
@@ -71,19 +72,7 @@ def read_waypoints_csv(
     if not file.is_file():
         raise ValueError(f"`path` {str(file)!r} is not a file")
     where = f"`path` {str(file)!r}"
-    # utf-8-sig: a byte-order mark before the header is dropped, not read into the first name.
-    try:
-        with file.open(newline="", encoding="utf-8-sig") as handle:
-            lines = [
-                (number, text)
-                for number, text in enumerate(handle, start=1)
-                if text.strip() and not text.lstrip().startswith("#")
-            ]
-    except UnicodeDecodeError as exc:
-        raise ValueError(
-            f"{where} is not UTF-8 text (byte {exc.start}: a binary file, or another encoding? "
-            "save it as CSV UTF-8)"
-        ) from None
+    lines = data_lines(file, where)
     if not lines:
         raise ValueError(f"{where} has no header row")
     parsed = csv.reader(text for _, text in lines)
