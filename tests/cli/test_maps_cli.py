@@ -89,4 +89,22 @@ def test_localize_leaks_no_numpy_warnings(tmp_path, capsys):
         code = main(["localize", str(path)])
     captured = capsys.readouterr()
     assert "RuntimeWarning" not in captured.err
-    assert code in (0, 1) or captured.err.count("\n") == 1
+    # The position is the equal-sigma answer (a common sigma cancels); the chi-square is beyond
+    # float64 (inf), which the fit line reports rather than "no position was found".
+    assert code == 0, captured.err
+    assert "x = 5.000 m, y = 2.482 m" in captured.out
+    assert "POOR: chi-square inf" in captured.out
+    plain = tmp_path / "plain.csv"
+    plain.write_text("x,y,r\n0,0,5\n10,0,5\n5,8,5\n")
+    assert main(["localize", str(plain)]) == 0
+    assert "x = 5.000 m, y = 2.482 m" in capsys.readouterr().out
+
+
+def test_localize_reports_a_file_at_huge_coordinates(tmp_path, capsys):
+    # Was "the solver overflowed ...; no position was found" although the library solves it:
+    # only the cost in m^2 is beyond float64. Coordinates that large print in exponent form.
+    path = tmp_path / "huge.csv"
+    path.write_text("x,y,r\n0,0,5e200\n10e200,0,5e200\n5e200,8e200,5e200\n")
+    assert main(["localize", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "x = 5.000000e+200 m, y = 2.482205e+200 m" in out

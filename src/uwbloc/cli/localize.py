@@ -61,11 +61,13 @@ def run(args: argparse.Namespace) -> int:
         )
         # The ground (east, north) block: the ellipse a map shows.
         major, minor, angle = error_ellipse(result.covariance_m2[:2, :2])
-    if not (np.all(np.isfinite(result.position_m)) and np.isfinite(result.cost)):
+    if not np.all(np.isfinite(result.position_m)):
         raise ValueError(
             f"{path}: the solver overflowed (ranges or sigma values beyond floating-point "
             "range?); no position was found"
         )
+    # A finite position with an infinite cost is a valid answer: residuals far above a tiny
+    # sigma (1e-200 m) give a chi-square beyond float64; the misfit warning below says so.
     geodetic: dict[str, float] = {}
     if origin is not None:
         lat, lon = EnuFrame(*origin).to_geodetic(*result.position_m[:2])
@@ -112,11 +114,11 @@ def run(args: argparse.Namespace) -> int:
         print(f"ENU origin     lat {origin[0]:.7f} deg, lon {origin[1]:.7f} deg")
     print(f"method         {result.method}")
     if not solid:
-        print(f"position       x = {x:.3f} m, y = {y:.3f} m")
+        print(f"position       x = {_m(x)} m, y = {_m(y)} m")
     else:
         z = float(result.position_m[2])
         how = "free" if args.node_height is None else "given (--node-height), slant-domain fit"
-        print(f"position       x = {x:.3f} m, y = {y:.3f} m, z = {z:.3f} m ({how})")
+        print(f"position       x = {_m(x)} m, y = {_m(y)} m, z = {_m(z)} m ({how})")
     if geodetic:
         print(
             f"               lat {geodetic['latitude_deg']:.7f} deg, "
@@ -135,13 +137,13 @@ def run(args: argparse.Namespace) -> int:
     if solid and np.isfinite(result.ambiguity_chi2):
         ax, ay, az = (float(v) for v in result.alternative_position_m)
         print(
-            f"mirror image   x = {ax:.3f} m, y = {ay:.3f} m, z = {az:.3f} m, cost higher by "
+            f"mirror image   x = {_m(ax)} m, y = {_m(ay)} m, z = {_m(az)} m, cost higher by "
             f"{float(result.ambiguity_chi2):.3g} sigma^2"
         )
     if not solid and result.status & Status.AMBIGUOUS:
         ax, ay = (float(v) for v in result.alternative_position_m)
         print(
-            f"AMBIGUOUS      x = {ax:.3f} m, y = {ay:.3f} m fits almost as well (cost higher by "
+            f"AMBIGUOUS      x = {_m(ax)} m, y = {_m(ay)} m fits almost as well (cost higher by "
             f"{float(result.ambiguity_chi2):.3g} sigma^2)"
         )
     if not np.all(result.inliers):
@@ -164,6 +166,11 @@ def _has_sigma_column(path: Path) -> bool:
             if text.strip() and not text.lstrip().startswith("#"):
                 return "sigma" in {name.strip().lower() for name in next(csv.reader([text]))}
     return False
+
+
+def _m(value: float) -> str:
+    """A coordinate in metres: millimetres, or 7 significant digits beyond a million km."""
+    return f"{value:.3f}" if abs(value) < 1e9 else f"{value:.6e}"
 
 
 def _misfit_warning(result: Any, weighted: bool, args: argparse.Namespace) -> str:
