@@ -82,6 +82,7 @@ def test_a_wider_alpha_sum_spaces_the_windows_wider(log_path, capsys):
         ["--method", "lm"],
         ["--takeoff-altitude-m", "2"],
         ["--no-windows"],
+        ["--robust"],
     ],
 )
 def test_replay_flags(log_path, capsys, flags):
@@ -100,6 +101,17 @@ def test_replay_flags(log_path, capsys, flags):
         assert "windows" not in out and out["window_summary"]["n_windows"] > 0
     if "--method" in flags:
         assert opts["method"] == "lm"
+    assert opts["robust"] is ("--robust" in flags)
+    assert out["fit_warning"] is None and 0 < out["residual_scale"] < 2.5
+
+
+def test_replay_text_reports_the_fit(log_path, capsys):
+    assert main(["replay", log_path]) == 0
+    assert re.search(
+        r"\nfit +ok: residuals typically \d\.\d sigma \(limit 2\.5\)", capsys.readouterr().out
+    )
+    assert main(["replay", log_path, "--robust", "--method", "lm"]) == 2
+    assert "--robust needs --method newton, got 'lm'" in capsys.readouterr().err
 
 
 def test_replay_csv_format(tmp_path, capsys):

@@ -38,7 +38,8 @@ def test_fwf_round_trip(tmp_path):
     t = np.sort(rng.uniform(0, 100, n))
     z = rng.uniform(1, 60, n)
     alt = rng.uniform(0, 20, n)
-    lat, lon = 47 + rng.uniform(0, 1e-3, n), 8 + rng.uniform(0, 1e-3, n)
+    # A track a drone can fly (random fixes 100 m apart every 2 s would be GPS glitches).
+    lat, lon = 47 + np.sort(rng.uniform(0, 1e-4, n)), 8 + np.sort(rng.uniform(0, 1e-4, n))
     yaw = rng.uniform(-np.pi, np.pi, n)
     path = tmp_path / "rt.csv"
     path.write_text(fwf_log_text(t, z, alt, lat, lon, yaw))
@@ -94,7 +95,13 @@ def test_sentinel_rows_are_dropped_and_counted(tmp_path):
     rows = [",".join([str((k - 1) % 256), *r.split(",")[1:]]) for k, r in enumerate(rows)]
     log = read_flight_log(_log(tmp_path, rows))
     assert log.n_rows == 6
-    assert log.dropped_rows == {"range_0_mm": 1, "gps_0_0": 1, "range_65535_mm": 1}
+    assert log.dropped_rows == {
+        "range_0_mm": 1,
+        "gps_0_0": 1,
+        "range_65535_mm": 1,
+        "duplicate_row": 0,
+        "gps_jump": 0,
+    }
     assert log.lost_packets == 0
     assert log.line_number.tolist() == [2, 3, 5, 7, 8, 9]
 
@@ -146,12 +153,14 @@ def test_headed_csv_reads_case_and_bom_insensitively(tmp_path):
     path = tmp_path / "h.csv"
     text = "# a comment\n Time_S ,RANGE_M,altitude_m,latitude_deg,longitude_deg,note\n"
     text += (
-        "0.0,20.0,15,47.0,8.0,a\n0.1,0,15,47.0,8.0,b\n0.2,21.0,15,0,0,c\n0.3,22.0,15,47.1,8.1,d\n"
+        "0.0,20.0,15,47.0,8.0,a\n0.1,0,15,47.0,8.0,b\n0.2,21.0,15,0,0,c\n"
+        "0.3,22.0,15,47.00001,8.00001,d\n"
     )
     path.write_text(text, encoding="utf-8-sig")
     log = read_flight_log(path, "csv")
     assert log.format == "csv" and log.yaw_rad is None and log.lost_packets is None
-    assert log.n_rows == 2 and log.dropped_rows == {"range_0_mm": 1, "gps_0_0": 1}
+    assert log.n_rows == 2
+    assert log.dropped_rows == {"range_0_mm": 1, "gps_0_0": 1, "duplicate_row": 0, "gps_jump": 0}
     assert log.line_number.tolist() == [3, 6]
     np.testing.assert_array_equal(log.slant_range_m, [20.0, 22.0])
 

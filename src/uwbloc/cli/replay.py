@@ -17,6 +17,7 @@ from uwbloc.cli._common import (
 from uwbloc.experiments.flight_replay import (
     DEFAULT_GPS_SIGMA_M,
     MAX_REPLAY_WAYPOINTS,
+    MAX_RESIDUAL_SCALE,
     FlightReplay,
     replay_flight,
 )
@@ -91,6 +92,12 @@ def _print_text(replay: FlightReplay) -> None:
         f"(semi-axes), major axis at {math.degrees(float(angle)):.0f} deg from east"
     )
     print(f"status         {replay.estimate.message}")
+    scale = replay.residual_scale
+    if replay.fit_warning:
+        print(f"fit            {replay.fit_warning}")
+    else:
+        limit = f"limit {MAX_RESIDUAL_SCALE:g}"
+        print(f"fit            ok: residuals typically {scale:.1f} sigma ({limit})")
     if replay.truth_m is not None:
         tx, ty = replay.truth_m
         inside = "inside" if replay.inside_95 else "OUTSIDE"
@@ -152,6 +159,7 @@ def run(args: argparse.Namespace) -> int:
         range_bias_m=args.range_bias,
         select=args.select,
         method=args.method,
+        robust=args.robust,
     )
     if args.json:
         planned = [str(out / n) for n in _FILES[: len(_FILES) - args.no_plot]] if out else []
@@ -203,7 +211,15 @@ def register(sub: Any) -> None:
         type=number_in(0.0, MAX_GPS_SIGMA_M),
         default=DEFAULT_GPS_SIGMA_M,
         metavar="S",
-        help="GPS error per axis relative to the take-off fix [m]",
+        help="GPS error per axis relative to the take-off fix [m]: the covariance adds S^2 per "
+        "axis for the drift all way-points share, the fit weights each fix's own error with "
+        "S/sqrt(2) per axis",
+    )
+    p.add_argument(
+        "--robust",
+        action="store_true",
+        help="whole flight: reject ranges that disagree with the rest (NLOS, a second node's) "
+        "and refit (uwbloc.ROBUST_UWB)",
     )
     p.add_argument(
         "--range-bias",
@@ -240,5 +256,6 @@ def register(sub: Any) -> None:
         flag_phrases={
             "use format 'csv'": "add --format csv",
             "select 'new-fix' instead": "use --select new-fix instead",
+            "`robust=True` needs method='newton'": "--robust needs --method newton",
         },
     )

@@ -33,13 +33,13 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from uwbloc._validation import FloatArray, check_int, check_positive_scalar
+from uwbloc.experiments._replay_fit import estimate_slant_bias, residual_sigma
 from uwbloc.experiments._replay_windows import alpha_sums_deg, error_by_alpha_sum, policy_windows
 from uwbloc.io.flight_log import FlightLog
 from uwbloc.io.flight_waypoints import LogWaypoints, log_track_m, log_waypoints
-from uwbloc.localization.multilateration import localize
+from uwbloc.localization.multilateration import ROBUST_UWB, localize
 from uwbloc.localization.result import LocalizationResult
 from uwbloc.localization.uncertainty import DEFAULT_RANGE_SIGMA_M
 
@@ -61,6 +61,14 @@ CHI2_95_2D = -2.0 * math.log(0.05)
 MAX_REPLAY_WAYPOINTS = 50
 #: Fewest way-points the range-bias fit (3 unknowns) accepts.
 MIN_BIAS_WAYPOINTS = 10
+#: :attr:`FlightReplay.fit_warning` is raised where the whole flight's residuals are typically
+#: this many times their sigma (robust scale 1.4826 median |res / sigma|): well above the ~1.3
+#: correlated GPS drift gives, well below a second node mixed in (~7) or a GPS glitch (~20).
+MAX_RESIDUAL_SCALE = 2.5
+#: With ``robust=True``, :attr:`FlightReplay.fit_warning` is raised where more than this share of
+#: the ranges was rejected: NLOS on one range in ten rejects ~12 %, a second node interleaved
+#: ~33 % (and then the fit may have kept the wrong node's).
+MAX_REJECTED_SHARE = 0.25
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,6 +95,9 @@ class FlightReplay:
     truth_m : ndarray, shape (2,), or None
     options : dict
         The arguments of the replay.
+    residual_sigma_m : ndarray, shape (n,), or None
+        Each whole-flight residual's sigma as the fit weighted it (range and GPS error), for
+        :attr:`residual_scale`; None: 0.1 m.
     """
 
     log: FlightLog
@@ -102,10 +113,40 @@ class FlightReplay:
     window_alpha_sum_deg: FloatArray
     truth_m: FloatArray | None
     options: dict[str, Any] = field(default_factory=dict)
+    residual_sigma_m: FloatArray | None = None
 
     @property
     def n_windows(self) -> int:
         return int(self.window_index.shape[0])
+
+    @property
+    def residual_scale(self) -> float:
+        """Robust scale of the whole flight's residuals in units of their sigma (~1 when the
+        ranges fit as stated): ``1.4826 median |res_i / sigma_i|``, over the ranges kept."""
+        res = np.asarray(self.estimate.residuals_m, dtype=float)
+        given = DEFAULT_RANGE_SIGMA_M if self.residual_sigma_m is None else self.residual_sigma_m
+        sigma = np.broadcast_to(np.asarray(given, dtype=float), res.shape)
+        keep = np.asarray(self.estimate.inliers, dtype=bool).reshape(res.shape)
+        return float(1.4826 * np.median(np.abs(res[keep] / sigma[keep]))) if keep.any() else 0.0
+
+    @property
+    def fit_warning(self) -> str:
+        """ "" when the ranges fit, else why the whole-flight estimate is suspect."""
+        scale = self.residual_scale
+        rejected = 1.0 - float(np.mean(np.asarray(self.estimate.inliers, dtype=bool)))
+        if rejected > MAX_REJECTED_SHARE:
+            return (
+                f"POOR: {100 * rejected:.0f} % of the ranges were rejected as outliers (limit "
+                f"{100 * MAX_REJECTED_SHARE:g} %): ranges to another node mixed in? The fit may "
+                "have kept the wrong node's"
+            )
+        if scale <= MAX_RESIDUAL_SCALE:
+            return ""
+        return (
+            f"POOR: the ranges miss the estimate by {scale:.1f} sigma typically (limit "
+            f"{MAX_RESIDUAL_SCALE:g}): ranges to another node mixed in, a GPS or altitude "
+            "reference off, NLOS (try robust=True / --robust), or sigmas too small"
+        )
 
     @property
     def error_m(self) -> float | None:
@@ -172,6 +213,8 @@ class FlightReplay:
             "status": int(est.status),
             "success": bool(est.success),
             "message": str(est.message),
+            "residual_scale": self.residual_scale,
+            "fit_warning": self.fit_warning or None,
         }
         if self.truth_m is not None:
             payload.update(
@@ -231,30 +274,6 @@ def _inside_95(offset: FloatArray, covariance: FloatArray) -> np.ndarray:
     return np.where(usable, m2 <= CHI2_95_2D, ~finite)
 
 
-def estimate_slant_bias(wp: LogWaypoints, start_m: FloatArray, sigma_m: float) -> float:
-    """A constant slant-range offset fitted with the node position (robust, 3 parameters).
-
-    ``z_i = sqrt(|p - a_i|**2 + h_i**2) + b``: the slant range in 3-D with the barometric
-    height, so way-points right above the node (whose ground projection is short) count too.
-    Soft-L1 loss with scale ``3 sigma`` keeps NLOS outliers from dragging ``b``.
-    """
-    anchors = wp.waypoints.positions_m
-    z, h = wp.slant_range_m, wp.height_m
-
-    def residual(q: FloatArray) -> FloatArray:
-        return np.sqrt(np.sum((q[:2] - anchors) ** 2, axis=1) + h * h) + q[2] - z
-
-    fit = least_squares(
-        residual,
-        np.array([*np.asarray(start_m, dtype=float), 0.0]),
-        loss="soft_l1",
-        f_scale=3.0 * sigma_m,
-    )
-    if not fit.success or not np.all(np.isfinite(fit.x)):
-        raise ValueError("the range-bias fit did not converge; pass a known `range_bias_m`")
-    return float(fit.x[2])
-
-
 def replay_flight(
     log: FlightLog,
     *,
@@ -267,6 +286,7 @@ def replay_flight(
     select: Literal["new-fix", "marked"] = "new-fix",
     method: str = "newton",
     window_max_s: float = 60.0,
+    robust: bool = False,
 ) -> FlightReplay:
     """Replay ``log`` (see the module docstring).
 
@@ -300,6 +320,10 @@ def replay_flight(
         :func:`~uwbloc.localize` method.
     window_max_s : float
         Longest window (seconds from its first to its last way-point).
+    robust : bool
+        Fit the whole flight with :data:`~uwbloc.ROBUST_UWB` (ranges inconsistent with the rest
+        rejected, as NLOS or a second node's would be; windows have none to spare); needs
+        ``method="newton"``.
 
     Returns
     -------
@@ -324,6 +348,10 @@ def replay_flight(
     gps = check_positive_scalar(gps_sigma_m, "gps_sigma_m", allow_zero=True)
     check_positive_scalar(slant_sigma_m, "slant_sigma_m")
     check_positive_scalar(window_max_s, "window_max_s")
+    if not isinstance(robust, bool | np.bool_):
+        raise TypeError(f"`robust` must be a bool, got {type(robust).__name__}")
+    if robust and method != "newton":
+        raise ValueError(f"`robust=True` needs method='newton', got {method!r}")
     if truth_ahead_m is not None:
         check_positive_scalar(truth_ahead_m, "truth_ahead_m", allow_zero=True)
     bias = 0.0
@@ -358,7 +386,8 @@ def replay_flight(
     def solve(
         anchors: FloatArray, ranges: FloatArray, sigma: FloatArray, *, whole: bool = False
     ) -> LocalizationResult:
-        kwargs: dict[str, Any] = {"method": method}
+        # Windows of 3 way-points have no range to spare: the rejection is the whole flight's.
+        kwargs: dict[str, Any] = {"method": method, **(ROBUST_UWB if robust and whole else {})}
         if select == "marked":
             # The simulated drone's own estimator: its weights, or Eq. 2's equal ones.
             if whole and wp.fix_sigma_m is not None:
@@ -401,6 +430,7 @@ def replay_flight(
         "select": select,
         "method": method,
         "window_max_s": float(window_max_s),
+        "robust": bool(robust),
     }
     return FlightReplay(
         log=log,
@@ -416,4 +446,5 @@ def replay_flight(
         window_alpha_sum_deg=alpha,
         truth_m=truth,
         options=options,
+        residual_sigma_m=residual_sigma(select, sigma, wp.fix_sigma_m, gps),
     )

@@ -12,9 +12,25 @@ the readers of :func:`read_flight_log` return, whatever the file format:
 
 Rows the ranging hardware or the GPS flagged as invalid are dropped and counted by reason in
 :attr:`FlightLog.dropped_rows` (never silently): a range of 0 or 65 535 mm (the DW1000 driver's
-"no range" values) and a GPS fix of exactly 0/0 (no fix yet). Anything else that is not a
-well-formed row - a wrong column count, a text cell, a NaN, a time going backwards, a latitude
-outside [-90, 90] - is a ``ValueError`` naming the file, the line and the column.
+"no range" values), a GPS fix of exactly 0/0 (no fix yet), an exact copy of the previous row
+(``"duplicate_row"``: a packet logged twice would count twice in the fit), GPS glitches
+(``"gps_jump"``, below) and, in FWF logs, a truncated last line (``"truncated_last_line"``: a
+logger stopped mid-write). Anything else that is not a well-formed row - a wrong column count, a
+text cell, a NaN, a time going backwards, a latitude outside [-90, 90] - is a ``ValueError``
+naming the file, the line and the column.
+
+GPS glitches. A single corrupt fix (a latitude of 0, latitude and longitude swapped, a jump of a
+kilometre) would move the estimate with it, by up to thousands of kilometres. Consecutive rows
+repeating one fix form a segment; where going from one segment to the next would take more than
+``max_speed_m_s`` (30 m/s, above any multirotor's ground speed) plus 10 m of GPS noise, the track
+breaks there. The longest piece (most rows) is the flight; the other pieces are dropped as
+``"gps_jump"`` when together they hold at most 10 % of the rows, and the log is refused with the
+line of the first break otherwise (two flights joined, or a GPS that cannot be trusted).
+``max_speed_m_s=math.inf`` turns the test off.
+
+Lost packets. The FWF counter is mod 256: a gap of more than 255 exchanges would read as a few.
+Each step is cross-checked with the time elapsed over the median exchange period, and the
+multiple of 256 that reconciles the two is added.
 
 Take-off detection (:func:`detect_takeoff`). The barometer reads the height above the point
 where it was zeroed - the ground, FWF Sec. 4.1 - up to a bias. The rows before the first one
@@ -39,6 +55,8 @@ from uwbloc._validation import FloatArray, check_positive_scalar
 __all__ = [
     "DEFAULT_TAKEOFF_ALTITUDE_M",
     "FORMATS",
+    "MAX_GROUND_BIAS_M",
+    "MAX_GROUND_SPEED_M_S",
     "MAX_LOG_ROWS",
     "FlightLog",
     "detect_takeoff",
@@ -49,6 +67,11 @@ LogFormat = Literal["fwf", "csv"]
 FORMATS = ("fwf", "csv")
 #: Height above the ground reading at which the drone counts as airborne (metres).
 DEFAULT_TAKEOFF_ALTITUDE_M = 1.0
+#: Largest barometer reading taken as a ground bias when the log starts below it and later climbs
+#: (a sensor not zeroed at power-on, pressure drift); a log starting higher starts in the air.
+MAX_GROUND_BIAS_M = 5.0
+#: Ground speed no GPS track may exceed between fixes (m/s): faster moves are glitches.
+MAX_GROUND_SPEED_M_S = 30.0
 #: Largest log read by default: 20 million rows, 4.6 days of ranging at 50 Hz (a FWF flight of
 #: 4 minutes is 12 000 rows). Pass ``max_rows`` to read a larger one.
 MAX_LOG_ROWS = 20_000_000
@@ -75,13 +98,21 @@ def detect_takeoff(
         has two airborne stretches.
     ground_altitude_m : float
         Median altitude of the rows before the first one reaching ``takeoff_altitude_m``
-        (0 when the log starts in the air).
+        above the first reading (0 when the log starts in the air). A first reading of
+        ``takeoff_altitude_m`` or more counts as a ground bias when it is below
+        :data:`MAX_GROUND_BIAS_M` and the log later climbs ``takeoff_altitude_m`` above it.
     takeoff_index : int or None
         The first airborne row; None when the drone never took off.
     """
     check_positive_scalar(takeoff_altitude_m, "takeoff_altitude_m")
     alt = np.asarray(altitude_m, dtype=float)
     above = np.flatnonzero(alt >= takeoff_altitude_m)
+    if above.size and above[0] == 0 and alt[0] < MAX_GROUND_BIAS_M:
+        # A barometer reading >= the threshold on the ground (not zeroed): the climb is what
+        # counts. Without one the log started in the air (e.g. a low hover).
+        climb = np.flatnonzero(alt >= alt[0] + takeoff_altitude_m)
+        if climb.size:
+            above = climb
     if above.size == 0:
         return np.zeros(alt.shape, dtype=bool), float(np.median(alt)) if alt.size else 0.0, None
     first = int(above[0])
@@ -119,7 +150,8 @@ class FlightLog:
         format has no counter.
     dropped_rows : dict
         Rows read but dropped, by reason (``"range_0_mm"``, ``"range_65535_mm"``,
-        ``"gps_0_0"``).
+        ``"gps_0_0"``, ``"duplicate_row"``, ``"gps_jump"``, ``"truncated_last_line"``; see the
+        module docstring).
     waypoint_mark : ndarray of int or None
         uwbloc's simulated logs mark the rows the simulated drone used for its fix: 1-based
         way-point order, 0 for other rows (FWF column 9, unused by FWF itself).
@@ -222,107 +254,6 @@ class FlightLog:
         return pd.DataFrame(columns)
 
 
-def build_log(
-    *,
-    source: str,
-    format: str,
-    time_s: np.ndarray,
-    slant_range_m: np.ndarray,
-    altitude_m: np.ndarray,
-    latitude_deg: np.ndarray,
-    longitude_deg: np.ndarray,
-    yaw_rad: np.ndarray | None,
-    line_number: np.ndarray,
-    counter: np.ndarray | None = None,
-    waypoint_mark: np.ndarray | None = None,
-    fix_sigma_m: np.ndarray | None = None,
-    zero_range_m: float = 0.0,
-    no_range_m: float | None = None,
-    takeoff_altitude_m: float = DEFAULT_TAKEOFF_ALTITUDE_M,
-    column_labels: Mapping[str, str] | None = None,
-) -> FlightLog:
-    """Check the parsed columns of a log, drop the flagged rows, count losses (the readers' core).
-
-    Every array has one entry per parsed row (shape (M,), finite). Raises ``ValueError`` naming
-    the file, the line and the column for a time going backwards or a coordinate out of range;
-    ``column_labels`` maps ``"time"``, ``"range"``, ``"latitude"``, ``"longitude"`` to how the
-    format names those columns.
-    """
-    where = f"`path` {source!r}"
-    labels = {k: k for k in ("time", "range", "latitude", "longitude")}
-    labels.update(column_labels or {})
-    if time_s.size == 0:
-        raise ValueError(f"{where} holds no rows")
-    for values, column, limit in (
-        (latitude_deg, "latitude", 90.0),
-        (longitude_deg, "longitude", 180.0),
-    ):
-        bad = np.flatnonzero(np.abs(values) > limit)
-        if bad.size:
-            k = int(bad[0])
-            raise ValueError(
-                f"{where} line {int(line_number[k])}, {labels[column]}: {values[k]:g} deg lies "
-                f"outside [-{limit:g}, {limit:g}] ({bad.size} such row(s))"
-            )
-    negative = np.flatnonzero(slant_range_m < 0)
-    if negative.size:
-        k = int(negative[0])
-        raise ValueError(
-            f"{where} line {int(line_number[k])}, {labels['range']}: {slant_range_m[k]:g} m is "
-            "negative"
-        )
-    back = np.flatnonzero(np.diff(time_s) < 0)
-    if back.size:
-        k = int(back[0]) + 1
-        raise ValueError(
-            f"{where} line {int(line_number[k])}, {labels['time']}: {time_s[k]:.5f} s is before "
-            f"the previous row's {time_s[k - 1]:.5f} s (line {int(line_number[k - 1])}); a log's "
-            "time must not go backwards (two logs joined?)"
-        )
-    lost = None
-    if counter is not None:
-        step = np.mod(np.diff(counter.astype(np.int64)), 256)
-        # A repeated counter (step 0) is a duplicated packet, not 255 lost ones.
-        lost = int(np.sum(np.where(step == 0, 0, step - 1)))
-    drop_reasons = {
-        "range_0_mm": slant_range_m == zero_range_m,
-        "gps_0_0": (latitude_deg == 0) & (longitude_deg == 0),
-    }
-    if no_range_m is not None:
-        drop_reasons["range_65535_mm"] = slant_range_m == no_range_m
-    dropped = np.zeros(time_s.shape, dtype=bool)
-    counts: dict[str, int] = {}
-    for reason, mask in drop_reasons.items():
-        counts[reason] = int(np.count_nonzero(mask & ~dropped))
-        dropped |= mask
-    keep = ~dropped
-    if not np.any(keep):
-        raise ValueError(
-            f"{where}: every one of its {time_s.size} rows is flagged invalid "
-            f"({', '.join(f'{v} {k}' for k, v in counts.items() if v)}); nothing to replay"
-        )
-
-    def kept(values: np.ndarray | None) -> np.ndarray | None:
-        return None if values is None else values[keep]
-
-    return FlightLog(
-        time_s=time_s[keep],
-        slant_range_m=slant_range_m[keep],
-        altitude_m=altitude_m[keep],
-        latitude_deg=latitude_deg[keep],
-        longitude_deg=longitude_deg[keep],
-        yaw_rad=kept(yaw_rad),
-        line_number=line_number[keep],
-        source=source,
-        format=format,
-        lost_packets=lost,
-        dropped_rows=counts,
-        waypoint_mark=kept(waypoint_mark),
-        fix_sigma_m=kept(fix_sigma_m),
-        takeoff_altitude_m=takeoff_altitude_m,
-    )
-
-
 def _new_fix(log: FlightLog) -> np.ndarray:
     """True for the first row of each GPS fix (a fix differs from the previous row's)."""
     lat, lon = log.latitude_deg, log.longitude_deg
@@ -337,6 +268,7 @@ def read_flight_log(
     *,
     takeoff_altitude_m: float = DEFAULT_TAKEOFF_ALTITUDE_M,
     max_rows: int = MAX_LOG_ROWS,
+    max_speed_m_s: float = MAX_GROUND_SPEED_M_S,
 ) -> FlightLog:
     """Read a flight log.
 
@@ -352,6 +284,8 @@ def read_flight_log(
         Threshold of the take-off detection (see the module docstring).
     max_rows : int
         Refuse a larger log (default :data:`MAX_LOG_ROWS`) with a clear error.
+    max_speed_m_s : float
+        GPS fixes implying a faster move are glitches (see the module docstring).
 
     Returns
     -------
@@ -368,9 +302,19 @@ def read_flight_log(
     if format == "fwf":
         from uwbloc.io.fwf_log import read_fwf_log
 
-        return read_fwf_log(path, takeoff_altitude_m=takeoff_altitude_m, max_rows=max_rows)
+        return read_fwf_log(
+            path,
+            takeoff_altitude_m=takeoff_altitude_m,
+            max_rows=max_rows,
+            max_speed_m_s=max_speed_m_s,
+        )
     if format == "csv":
         from uwbloc.io.flight_log_csv import read_flight_log_csv
 
-        return read_flight_log_csv(path, takeoff_altitude_m=takeoff_altitude_m, max_rows=max_rows)
+        return read_flight_log_csv(
+            path,
+            takeoff_altitude_m=takeoff_altitude_m,
+            max_rows=max_rows,
+            max_speed_m_s=max_speed_m_s,
+        )
     raise ValueError(f"`format` must be one of {', '.join(map(repr, FORMATS))}; got {format!r}")

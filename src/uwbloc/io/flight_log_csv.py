@@ -19,12 +19,13 @@ import os
 import numpy as np
 
 from uwbloc._validation import as_path, check_int
+from uwbloc.io._log_rows import build_log
 from uwbloc.io._text_lines import data_lines
 from uwbloc.io.flight_log import (
     DEFAULT_TAKEOFF_ALTITUDE_M,
+    MAX_GROUND_SPEED_M_S,
     MAX_LOG_ROWS,
     FlightLog,
-    build_log,
 )
 
 __all__ = ["CSV_COLUMNS", "OPTIONAL_CSV_COLUMNS", "read_flight_log_csv"]
@@ -39,8 +40,10 @@ def read_flight_log_csv(
     *,
     takeoff_altitude_m: float = DEFAULT_TAKEOFF_ALTITUDE_M,
     max_rows: int = MAX_LOG_ROWS,
+    max_speed_m_s: float = MAX_GROUND_SPEED_M_S,
 ) -> FlightLog:
-    """Read a headed flight-log CSV (see the module docstring)."""
+    """Read a headed flight-log CSV (see the module docstring; the keywords are those of
+    :func:`~uwbloc.io.read_flight_log`)."""
     file = as_path(path)
     check_int(max_rows, "max_rows", minimum=1)
     where = f"`path` {str(file)!r}"
@@ -104,6 +107,7 @@ def read_flight_log_csv(
         yaw_rad=data[:, 5] if len(wanted) > 5 else None,
         line_number=np.array(numbers, dtype=np.int64),
         takeoff_altitude_m=takeoff_altitude_m,
+        max_speed_m_s=max_speed_m_s,
         column_labels={
             "time": "column 'time_s'",
             "range": "column 'range_m'",

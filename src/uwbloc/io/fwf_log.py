@@ -39,12 +39,13 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from uwbloc._validation import as_float_array, as_path, check_finite, check_int
+from uwbloc.io._log_rows import build_log
 from uwbloc.io.atomic import atomic_write_text
 from uwbloc.io.flight_log import (
     DEFAULT_TAKEOFF_ALTITUDE_M,
+    MAX_GROUND_SPEED_M_S,
     MAX_LOG_ROWS,
     FlightLog,
-    build_log,
 )
 from uwbloc.io.geodetic import EnuFrame
 from uwbloc.simulation.report import MissionReport
@@ -81,8 +82,14 @@ def read_fwf_log(
     *,
     takeoff_altitude_m: float = DEFAULT_TAKEOFF_ALTITUDE_M,
     max_rows: int = MAX_LOG_ROWS,
+    max_speed_m_s: float = MAX_GROUND_SPEED_M_S,
 ) -> FlightLog:
-    """Read a log in FWF's ten-column format (see the module docstring).
+    """Read a log in FWF's ten-column format (see the module docstring; the keywords are those
+    of :func:`~uwbloc.io.read_flight_log`).
+
+    A last line that is cut short (fewer than ten columns and no line end: the logger stopped
+    mid-write) is dropped and counted as ``"truncated_last_line"``; anywhere else, or ended by a
+    newline, a short row is an error.
 
     Raises
     ------
@@ -104,6 +111,8 @@ def read_fwf_log(
         )
     rows: list[list[float]] = []
     lines: list[int] = []
+    short: str | None = None  # a short row's error, raised unless it is the cut-off last line
+    truncated = 0
     with file.open("rb") as handle:
         for number, raw in enumerate(handle, start=1):
             try:
@@ -114,13 +123,24 @@ def read_fwf_log(
                 ) from None
             if not text.strip():
                 continue
+            if short is not None:
+                raise ValueError(short)
+            if text.lstrip().startswith("#"):
+                raise ValueError(
+                    f"{where} line {number}: a '#' comment; an FWF log holds only rows of "
+                    f"{len(FWF_COLUMNS)} numbers (remove the comment lines)"
+                )
             cells = text.split(",")
             if len(cells) != len(FWF_COLUMNS):
-                raise ValueError(
+                message = (
                     f"{where} line {number}: {len(cells)} column(s); an FWF log has "
                     f"{len(FWF_COLUMNS)} ({', '.join(FWF_COLUMNS)})"
                     + (" - a headed CSV? use format 'csv'" if number == 1 else "")
                 )
+                if len(cells) > len(FWF_COLUMNS) or raw.endswith(b"\n") or number == 1:
+                    raise ValueError(message)
+                short, truncated = message, 1
+                continue
             rows.append([_cell(c, where, number, k) for k, c in enumerate(cells)])
             lines.append(number)
             if len(rows) > max_rows:
@@ -160,6 +180,8 @@ def read_fwf_log(
         zero_range_m=0.0,
         no_range_m=NO_RANGE_MM / 1000.0,
         takeoff_altitude_m=takeoff_altitude_m,
+        max_speed_m_s=max_speed_m_s,
+        dropped_before={"truncated_last_line": truncated} if truncated else None,
         column_labels={
             "time": "column 2 (timestamp)",
             "range": "column 3 (range mm)",

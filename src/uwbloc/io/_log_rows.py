@@ -1,0 +1,224 @@
+"""Rows of a parsed flight log checked, cleaned and counted: the readers' shared core.
+
+What is dropped and why is described in :mod:`uwbloc.io.flight_log`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from uwbloc._validation import check_positive_scalar
+from uwbloc.io.flight_log import (
+    DEFAULT_TAKEOFF_ALTITUDE_M,
+    MAX_GROUND_SPEED_M_S,
+    FlightLog,
+)
+
+# GPS noise allowed on top of the speed limit (metres), and the largest share of the rows a
+# glitch piece of the track may hold before the log is refused instead.
+_GPS_JUMP_MARGIN_M = 10.0
+_GPS_GLITCH_SHARE = 0.10
+_EARTH_RADIUS_M = 6_371_008.8
+
+
+def build_log(
+    *,
+    source: str,
+    format: str,
+    time_s: np.ndarray,
+    slant_range_m: np.ndarray,
+    altitude_m: np.ndarray,
+    latitude_deg: np.ndarray,
+    longitude_deg: np.ndarray,
+    yaw_rad: np.ndarray | None,
+    line_number: np.ndarray,
+    counter: np.ndarray | None = None,
+    waypoint_mark: np.ndarray | None = None,
+    fix_sigma_m: np.ndarray | None = None,
+    zero_range_m: float = 0.0,
+    no_range_m: float | None = None,
+    takeoff_altitude_m: float = DEFAULT_TAKEOFF_ALTITUDE_M,
+    max_speed_m_s: float = MAX_GROUND_SPEED_M_S,
+    column_labels: Mapping[str, str] | None = None,
+    dropped_before: Mapping[str, int] | None = None,
+) -> FlightLog:
+    """Check the parsed columns of a log, drop the flagged rows, count losses (the readers' core).
+
+    Every array has one entry per parsed row (shape (M,), finite). Raises ``ValueError`` naming
+    the file, the line and the column for a time going backwards or a coordinate out of range;
+    ``column_labels`` maps ``"time"``, ``"range"``, ``"latitude"``, ``"longitude"`` to how the
+    format names those columns; ``dropped_before`` counts rows the reader dropped itself.
+    """
+    if max_speed_m_s != math.inf:  # inf: no GPS glitch test
+        check_positive_scalar(max_speed_m_s, "max_speed_m_s")
+    where = f"`path` {source!r}"
+    labels = {k: k for k in ("time", "range", "latitude", "longitude")}
+    labels.update(column_labels or {})
+    if time_s.size == 0:
+        raise ValueError(f"{where} holds no rows")
+    for values, column, limit in (
+        (latitude_deg, "latitude", 90.0),
+        (longitude_deg, "longitude", 180.0),
+    ):
+        bad = np.flatnonzero(np.abs(values) > limit)
+        if bad.size:
+            k = int(bad[0])
+            raise ValueError(
+                f"{where} line {int(line_number[k])}, {labels[column]}: {values[k]:g} deg lies "
+                f"outside [-{limit:g}, {limit:g}] ({bad.size} such row(s))"
+            )
+    negative = np.flatnonzero(slant_range_m < 0)
+    if negative.size:
+        k = int(negative[0])
+        raise ValueError(
+            f"{where} line {int(line_number[k])}, {labels['range']}: {slant_range_m[k]:g} m is "
+            "negative"
+        )
+    back = np.flatnonzero(np.diff(time_s) < 0)
+    if back.size:
+        k = int(back[0]) + 1
+        raise ValueError(
+            f"{where} line {int(line_number[k])}, {labels['time']}: {time_s[k]:.5f} s is before "
+            f"the previous row's {time_s[k - 1]:.5f} s (line {int(line_number[k - 1])}); a log's "
+            "time must not go backwards (two logs joined?)"
+        )
+    lost = None if counter is None else _lost_packets(counter, time_s)
+    same = np.zeros(time_s.shape, dtype=bool)
+    same[1:] = True
+    columns = [time_s, slant_range_m, altitude_m, latitude_deg, longitude_deg]
+    for values in columns if counter is None else [*columns, counter]:
+        same[1:] &= values[1:] == values[:-1]
+    drop_reasons = {
+        "range_0_mm": slant_range_m == zero_range_m,
+        "gps_0_0": (latitude_deg == 0) & (longitude_deg == 0),
+    }
+    if no_range_m is not None:
+        drop_reasons["range_65535_mm"] = slant_range_m == no_range_m
+    drop_reasons["duplicate_row"] = same
+    dropped = np.zeros(time_s.shape, dtype=bool)
+    counts: dict[str, int] = dict(dropped_before or {})
+    for reason, mask in drop_reasons.items():
+        counts[reason] = int(np.count_nonzero(mask & ~dropped))
+        dropped |= mask
+    if not np.all(dropped) and max_speed_m_s != math.inf:
+        glitch = _gps_glitches(
+            time_s, latitude_deg, longitude_deg, ~dropped, max_speed_m_s, line_number, where
+        )
+        counts["gps_jump"] = int(np.count_nonzero(glitch))
+        dropped |= glitch
+    keep = ~dropped
+    if not np.any(keep):
+        raise ValueError(
+            f"{where}: every one of its {time_s.size} rows is flagged invalid "
+            f"({', '.join(f'{v} {k}' for k, v in counts.items() if v)}); nothing to replay"
+        )
+
+    def kept(values: np.ndarray | None) -> np.ndarray | None:
+        return None if values is None else values[keep]
+
+    return FlightLog(
+        time_s=time_s[keep],
+        slant_range_m=slant_range_m[keep],
+        altitude_m=altitude_m[keep],
+        latitude_deg=latitude_deg[keep],
+        longitude_deg=longitude_deg[keep],
+        yaw_rad=kept(yaw_rad),
+        line_number=line_number[keep],
+        source=source,
+        format=format,
+        lost_packets=lost,
+        dropped_rows=counts,
+        waypoint_mark=kept(waypoint_mark),
+        fix_sigma_m=kept(fix_sigma_m),
+        takeoff_altitude_m=takeoff_altitude_m,
+    )
+
+
+def _lost_packets(counter: np.ndarray, time_s: np.ndarray) -> int:
+    """Exchanges missing by the mod-256 counter, with wrapped gaps restored from the time."""
+    step = np.mod(np.diff(counter.astype(np.int64)), 256)
+    # A repeated counter (step 0) is a duplicated packet, not 255 lost ones.
+    counted = np.where(step == 0, 0, step - 1)
+    dt = np.diff(time_s)
+    regular = dt[(step == 1) & (dt > 0)]
+    if regular.size == 0:
+        return int(np.sum(counted))
+    period = float(np.median(regular))
+    by_time = np.round(dt / period) - 1.0
+    wraps = np.maximum(np.round((by_time - counted) / 256.0), 0.0)
+    return int(np.sum(counted + 256 * wraps.astype(np.int64)))
+
+
+def _distance_m(lat1: Any, lon1: Any, lat2: Any, lon2: Any) -> Any:
+    """Great-circle distance (haversine, spherical Earth): plenty for metre-level jumps."""
+    p1, p2 = np.radians(lat1), np.radians(lat2)
+    half = (
+        np.sin((p2 - p1) / 2) ** 2
+        + np.cos(p1) * np.cos(p2) * np.sin(np.radians(lon2 - lon1) / 2) ** 2
+    )
+    return 2.0 * _EARTH_RADIUS_M * np.arcsin(np.sqrt(np.clip(half, 0.0, 1.0)))
+
+
+def _gps_glitches(
+    time_s: np.ndarray,
+    lat_deg: np.ndarray,
+    lon_deg: np.ndarray,
+    valid: np.ndarray,
+    max_speed_m_s: float,
+    line_number: np.ndarray,
+    where: str,
+) -> np.ndarray:
+    """Rows (of ``valid`` ones) whose GPS fix the flight could not have reached in time."""
+    rows = np.flatnonzero(valid)
+    lat, lon, t = lat_deg[rows], lon_deg[rows], time_s[rows]
+    new = np.ones(rows.size, dtype=bool)
+    new[1:] = (lat[1:] != lat[:-1]) | (lon[1:] != lon[:-1])
+    first = np.flatnonzero(new)  # first row of each segment (one fix repeated)
+    last = np.r_[first[1:] - 1, rows.size - 1]
+    s_lat, s_lon, t_first, t_last = lat[first], lon[first], t[first], t[last]
+
+    def reachable(a: int, b: int) -> bool:
+        # From segment a's last row to segment b's first (GPS updates lag the ranging).
+        gap_s = abs(t_first[b] - t_last[a]) if b > a else abs(t_first[a] - t_last[b])
+        limit = max_speed_m_s * gap_s + _GPS_JUMP_MARGIN_M
+        return bool(_distance_m(s_lat[a], s_lon[a], s_lat[b], s_lon[b]) <= limit)
+
+    step_m = _distance_m(s_lat[:-1], s_lon[:-1], s_lat[1:], s_lon[1:])
+    limit_m = max_speed_m_s * (t_first[1:] - t_last[:-1]) + _GPS_JUMP_MARGIN_M
+    breaks = np.flatnonzero(step_m > limit_m)
+    glitch = np.zeros(time_s.shape, dtype=bool)
+    if breaks.size == 0:
+        return glitch
+    # The longest unbroken piece is trusted; walk out of it both ways, keeping each fix the
+    # last kept one could have reached: a glitch is skipped, the flight after it rejoins.
+    edges = np.r_[0, breaks + 1, first.size]
+    sizes = np.diff(np.r_[first, rows.size][edges])
+    longest = int(np.argmax(sizes))
+    start, end = int(edges[longest]), int(edges[longest + 1]) - 1
+    kept = np.zeros(first.size, dtype=bool)
+    kept[start : end + 1] = True
+    ref = end
+    for k in range(end + 1, first.size):
+        if reachable(ref, k):
+            kept[k], ref = True, k
+    ref = start
+    for k in range(start - 1, -1, -1):
+        if reachable(k, ref):
+            kept[k], ref = True, k
+    segment_rows = np.diff(np.r_[first, rows.size])
+    off = int(np.sum(segment_rows[~kept]))
+    if off > _GPS_GLITCH_SHARE * rows.size:
+        k = int(breaks[0])
+        raise ValueError(
+            f"{where} line {int(line_number[rows[first[k + 1]]])}: the GPS fix jumps "
+            f"{step_m[k]:.0f} m in {t_first[k + 1] - t_last[k]:.2f} s (faster than "
+            f"max_speed_m_s = {max_speed_m_s:g} m/s), and {off} of {rows.size} rows lie off the "
+            "longest consistent track: two flights joined, or a GPS that cannot be trusted "
+            "(max_speed_m_s=math.inf turns the test off)"
+        )
+    glitch[rows[np.repeat(~kept, segment_rows)]] = True
+    return glitch
