@@ -51,7 +51,8 @@ def test_localize_errors_are_clear(tmp_path, capsys):
     short.write_text("x,y,altitude,slant\n0,0,15,10\n1,0,15,20\n0,1,15,20\n")
     assert main(["localize", str(short)]) == 2
     err = capsys.readouterr().err
-    assert "shorter than the `altitude` column" in err and "add --clip-short-slant" in err
+    assert "line 2: slant 10 m is shorter than altitude 15 m" in err
+    assert "height above the node" in err and "add --clip-short-slant" in err
     assert main(["localize", str(short), "--clip-short-slant"]) in (0, 1)
 
 

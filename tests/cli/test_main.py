@@ -68,3 +68,17 @@ def test_broken_pipe_inside_a_command_exits_quietly(monkeypatch, capsys):
     _fail_with(monkeypatch, BrokenPipeError(32, "Broken pipe"))
     assert main(["energy"]) == EXIT_BROKEN_PIPE
     assert capsys.readouterr().err == ""
+
+
+def test_a_command_that_fails_leaves_no_empty_out_folder(tmp_path, capsys):
+    """Was: a refused `plan` left an empty uwbloc-out/ (or --out DIR) behind."""
+    out = tmp_path / "a" / "b"
+    assert main(["plan", "short", "--area", "5000x5000", "--out", str(out)]) == 2
+    assert "use a smaller --area or change --range/--altitude" in capsys.readouterr().err
+    assert not (tmp_path / "a").exists()
+    # A folder that was there before is kept, and so is one the command wrote into.
+    out.mkdir(parents=True)
+    assert main(["plan", "short", "--area", "5000x5000", "--out", str(out)]) == 2
+    assert out.is_dir()
+    assert main(["plan", "scan", "--area", "100x100", "--out", str(tmp_path / "c"), "-q"]) == 0
+    assert any((tmp_path / "c").iterdir())

@@ -61,6 +61,11 @@ def run(args: argparse.Namespace) -> int:
         )
         # The ground (east, north) block: the ellipse a map shows.
         major, minor, angle = error_ellipse(result.covariance_m2[:2, :2])
+    if np.all(np.asarray(result.status) & int(Status.DEGENERATE)):
+        raise ValueError(
+            f"{path}: the way-points do not determine a position (they coincide, or lie too "
+            "close together for the ranges); fly them further apart"
+        )
     if not np.all(np.isfinite(result.position_m)):
         raise ValueError(
             f"{path}: the solver overflowed (ranges or sigma values beyond floating-point "
@@ -103,7 +108,8 @@ def run(args: argparse.Namespace) -> int:
     if solid:
         payload["node_height_m"] = args.node_height
     weighted = waypoints.sigma_m is not None or args.anchor_sigma is not None
-    misfit = _misfit_warning(result, weighted, args)
+    # Only a file with an altitude column can have the altitude-reference mistake.
+    misfit = _misfit_warning(result, weighted, args, altitude=_has_altitude_column(path))
     payload["fit_warning"] = misfit or None
     if args.json:
         print_json(payload)
@@ -173,7 +179,19 @@ def _m(value: float) -> str:
     return f"{value:.3f}" if abs(value) < 1e9 else f"{value:.6e}"
 
 
-def _misfit_warning(result: Any, weighted: bool, args: argparse.Namespace) -> str:
+def _has_altitude_column(path: Path) -> bool:
+    """Whether the way-point file's header (its first line that is not a comment) names an
+    ``altitude`` column (the file was read already, so it is readable UTF-8)."""
+    with path.open(encoding="utf-8-sig") as handle:
+        for line in handle:
+            if line.strip() and not line.lstrip().startswith("#"):
+                return "altitude" in (name.strip().lower() for name in line.split(","))
+    return False
+
+
+def _misfit_warning(
+    result: Any, weighted: bool, args: argparse.Namespace, *, altitude: bool
+) -> str:
     """A warning when the ranges do not fit the estimate within their sigma (chi-square test).
 
     A converged fit can still be a bad one: ranges from the wrong node, NLOS, or an altitude
@@ -190,8 +208,12 @@ def _misfit_warning(result: Any, weighted: bool, args: argparse.Namespace) -> st
         return ""
     return (
         f"POOR: chi-square {chi2:.4g} > {limit:.3g} ({100 * (1 - MISFIT_ALPHA):g} %, {dof} "
-        "degree(s) of freedom): the ranges disagree beyond their sigma. Outliers (try "
-        "--robust), an altitude not above the node, or a sigma too small?"
+        "degree(s) of freedom): the ranges disagree beyond their sigma. "
+        + (
+            "Outliers (try --robust), an altitude not above the node, or a sigma too small?"
+            if altitude
+            else "Outliers (try --robust), or a sigma too small?"
+        )
     )
 
 

@@ -14,9 +14,10 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import sys
 from collections.abc import Sequence
-from typing import Any, NoReturn
+from typing import Any, ClassVar, NoReturn
 
 from uwbloc.cli import energy as _cli_energy
 from uwbloc.cli import localize as _cli_localize
@@ -25,6 +26,7 @@ from uwbloc.cli import plan as _cli_plan
 from uwbloc.cli import replay as _cli_replay
 from uwbloc.cli import reproduce as _cli_reproduce
 from uwbloc.cli._common import HelpFormatter, uwbloc_version
+from uwbloc.io.atomic import release_output_dirs
 
 __all__ = ["build_parser", "main"]
 
@@ -51,11 +53,21 @@ class _Parser(argparse.ArgumentParser):
             self.error(f"argument {'/'.join(action.option_strings)}: expected one argument")
         return super()._get_values(action, arg_strings)
 
+    #: The command line being parsed (set by :func:`main`), for the hints of :meth:`error`.
+    argv: ClassVar[list[str]] = []
+
     def error(self, message: str) -> NoReturn:
         """One line on stderr, exit status 2 (argparse would print the usage block first)."""
-        if "expected one argument" in message:
-            # argparse reads a value starting with '-' (--area -5x10) as the next flag.
-            message += " (a value that starts with '-' goes after '=': --flag=-5x10)"
+        missing = re.match(r"argument ([^:]+): expected one argument", message)
+        if missing:
+            flags = missing.group(1).split("/")
+            where = [k for k, arg in enumerate(self.argv) if arg in flags]
+            after = self.argv[where[-1] + 1] if where and where[-1] + 1 < len(self.argv) else ""
+            if after.startswith("-") and after != "--":
+                # argparse reads a value starting with '-' (--area -5x10) as the next flag.
+                message += f" (a value that starts with '-' goes after '=': {flags[-1]}={after})"
+            else:
+                message += " (no value given)"
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
 
 
@@ -96,6 +108,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     :data:`EXIT_INTERNAL`. Set ``UWBLOC_DEBUG=1`` to see the traceback instead.
     """
     parser = build_parser()
+    _Parser.argv = list(sys.argv[1:] if argv is None else argv)
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help, --version, or a bad flag (argparse printed why)
@@ -108,7 +121,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     debug = os.environ.get("UWBLOC_DEBUG", "") not in ("", "0")
     prefix = f"uwbloc {args.command}"
     try:
-        return int(args.func(args))
+        try:
+            code = int(args.func(args))
+        except BaseException:
+            release_output_dirs(remove_empty=True)  # a failed command leaves no empty --out
+            raise
+        release_output_dirs(remove_empty=False)
+        return code
     except KeyboardInterrupt:
         print(f"{prefix}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED

@@ -65,6 +65,13 @@ NODE_COLUMNS = (
 )
 
 
+# Why a mission ended early, in words (the report keeps the code).
+_ENDED = {
+    "battery_exhausted": "battery_exhausted (the drone's endurance ran out; see --endurance)",
+    "event_limit": "event_limit (the simulated-event budget ran out)",
+}
+
+
 def _node_row(n: NodeReport) -> dict[str, Any]:
     est = n.estimated_position_m or (None, None)
     return {
@@ -182,7 +189,11 @@ def run(args: argparse.Namespace) -> int:
         f"found {total['nodes_found']}/{len(report.nodes)} nodes, {accuracy}, "
         f"mean node energy {energy:.1f} mJ, {total['data_delivered_bytes']} B delivered, "
         f"{total['duration_s']:.0f} s, {total['flight_distance_m']:.0f} m flown"
-        + (f", ended early: {report.ended_reason}" if report.ended_reason else "")
+        + (
+            f", ended early: {_ENDED.get(report.ended_reason, report.ended_reason)}"
+            if report.ended_reason
+            else ""
+        )
     )
     print(
         f"beacons: {total['beacons']}, busiest {total['beacon_duty_cycle_window_s']:g} s "

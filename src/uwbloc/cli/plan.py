@@ -76,10 +76,15 @@ def _plan(args: argparse.Namespace, scenario: SurveyScenario) -> FlightPlan:
         )
     except PlanTooLargeError as exc:
         flags = sorted({_FLAGS.get(p, p) for p in exc.parameters})
+        others = [f for f in flags if f != "--area"]
+        # The planners' spacing follows from the other flags (range, altitude, beacon spacing).
+        fix = "use a smaller --area" + (
+            f" or change {' / '.join(others)} (they set the spacing)" if others else ""
+        )
         raise ValueError(
             f"{' and '.join(f'`{f}`' for f in flags)} give ~{exc.count:.3g} {exc.what} for "
             f"{args.planner}, above the limit of {exc.limit:,} (uwbloc.planning."
-            f"{exc.limit_name.upper()}): use a smaller area or a larger spacing"
+            f"{exc.limit_name.upper()}): {fix}"
         ) from None
 
 

@@ -255,6 +255,7 @@ def register(sub: Any) -> None:
         flag_names={"path": "LOG", "log": "LOG"},
         flag_phrases={
             "use format 'csv'": "add --format csv",
+            "use format 'fwf'": "drop --format csv",
             "select 'new-fix' instead": "use --select new-fix instead",
             "`robust=True` needs method='newton'": "--robust needs --method newton",
         },

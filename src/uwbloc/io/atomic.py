@@ -21,6 +21,7 @@ __all__ = [
     "atomic_write_bytes",
     "atomic_write_text",
     "prepare_output_dir",
+    "release_output_dirs",
     "rows_to_csv_text",
     "save_figure",
     "write_csv_rows",
@@ -49,8 +50,10 @@ def prepare_output_dir(path: str | os.PathLike[str], *, name: str = "--out") -> 
     folder = Path(path)
     if folder.exists() and not folder.is_dir():
         raise OutputError(f"{name} {str(folder)!r} is a file, not a folder")
+    missing = [p for p in (folder, *folder.parents) if not p.exists()]
     try:
         folder.mkdir(parents=True, exist_ok=True)
+        _CREATED.extend(missing)
     except OSError as exc:
         raise OutputError(f"{name} {str(folder)!r} cannot be created: {exc.strerror}") from None
     try:
@@ -59,6 +62,24 @@ def prepare_output_dir(path: str | os.PathLike[str], *, name: str = "--out") -> 
     except OSError as exc:
         raise OutputError(f"{name} {str(folder)!r} is not writable: {exc.strerror}") from None
     return folder
+
+
+# Folders prepare_output_dir created, deepest first within each call: a command that fails
+# after creating them removes the ones it left empty (release_output_dirs).
+_CREATED: list[Path] = []
+
+
+def release_output_dirs(*, remove_empty: bool) -> None:
+    """Forget the folders :func:`prepare_output_dir` created; first remove the empty ones if
+    ``remove_empty`` (a command that failed after preparing its output folder leaves no empty
+    folder behind; a folder holding anything is kept)."""
+    while _CREATED:
+        folder = _CREATED.pop(0)
+        if remove_empty:
+            try:
+                folder.rmdir()  # only an empty folder goes
+            except OSError:
+                pass
 
 
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:

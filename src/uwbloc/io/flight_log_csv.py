@@ -60,6 +60,11 @@ def read_flight_log_csv(
         raise ValueError(f"{where} holds more than {max_rows:,} rows; pass max_rows= to read it")
     parsed = csv.reader(text for _, text in lines)
     header = [name.strip().lower() for name in next(parsed)]
+    if all(_looks_numeric(name) for name in header if name):
+        raise ValueError(
+            f"{where} line {lines[0][0]}: the first row holds numbers, not column names: an "
+            "FWF log (no header)? use format 'fwf'"
+        )
     for k, name in enumerate(header):
         if name in header[:k]:
             raise ValueError(
@@ -115,3 +120,11 @@ def read_flight_log_csv(
             "longitude": "column 'longitude_deg'",
         },
     )
+
+
+def _looks_numeric(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True

@@ -111,7 +111,22 @@ def read_waypoints_csv(
     if len(rows) < 3:
         raise ValueError(f"{where} holds {len(rows)} way-point(s); at least 3 needed")
     data = np.array(rows)
+    numbers = [line_no for line_no, _ in lines[1:]]
     sigma = data[:, -1] if "sigma" in wanted_cols else None
+    if sigma is not None and np.any(sigma <= 0):
+        k = int(np.flatnonzero(sigma <= 0)[0])
+        raise ValueError(f"{where} line {numbers[k]}, column 'sigma': {sigma[k]:g} must be > 0")
+    projected = layout[-1] == "slant" and layout[2] == "altitude" and domain == "ground"
+    if projected and short_slant == "reject":
+        short = np.flatnonzero(data[:, 3] < data[:, 2])
+        if short.size:
+            k = int(short[0])
+            raise ValueError(
+                f"{where} line {numbers[k]}: slant {data[k, 3]:g} m is shorter than altitude "
+                f"{data[k, 2]:g} m ({short.size} such row(s)): is the altitude the drone's "
+                "height above the node (README, 'Altitude')? Or pass short_slant='clip' to "
+                "project such ranges to r = 0"
+            )
     if layout == ("x", "y", "r"):
         return Waypoints(data[:, :2], data[:, 2], sigma), None
     # Slant layouts: the sigma column (default: the DWM1000's 0.1 m) is the slant sigma,

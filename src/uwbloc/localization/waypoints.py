@@ -85,10 +85,13 @@ def ground_range_from_slant(
         ) from None
     short = z < a
     if np.any(short) and short_slant == "reject":
-        where = np.argwhere(short)[:5].tolist()
+        # Flat indices for a 1-D call (the common one), index tuples for a batch.
+        found = np.argwhere(short)[:5].tolist()
+        where = ", ".join(str(i[0] if short.ndim == 1 else tuple(i)) for i in found)
         raise ValueError(
-            f"`slant_ranges_m` is shorter than `altitude_m` at {int(short.sum())} entr(y/ies), "
-            f"first indices {where}; pass short_slant='clip' to project them to r = 0"
+            f"`slant_ranges_m` is shorter than `altitude_m` at {int(short.sum())} entr(y/ies) "
+            f"(first at index {where}): is the altitude the drone's height above the node? Or "
+            "pass short_slant='clip' to project them to r = 0"
         )
     # (z - a)(z + a) loses less precision than z**2 - a**2 when z is close to a.
     squared = np.where(short, 0.0, (z - a) * (z + a))

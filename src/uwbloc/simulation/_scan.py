@@ -53,6 +53,12 @@ BEACONS_PER_CHORD = 3
 PROGRESS_EVERY = 200
 
 
+_REASON_WORDS = {
+    "battery_exhausted": "battery_exhausted (drone endurance)",
+    "event_limit": "event_limit (simulation budget)",
+}
+
+
 def _service_budget_s(m: DroneProcess) -> float:
     return SERVICE_BUDGET_S * 3.0 / m.config.speed_m_s
 
@@ -191,7 +197,9 @@ def _finalise(m: DroneProcess) -> None:
             rec.reason = rec.reason or f"no response in {m.scan_passes} scan pass(es)"
         elif rec.reason is None:
             rec.reason = "not served"
+        # The reason stays a code; the status spells out the two that read as the node's fault.
+        why = _REASON_WORDS.get(rec.reason, rec.reason)
         if rec.estimate is not None:
-            rec.status = f"localised, data not delivered: {rec.reason}"
+            rec.status = f"localised, data not delivered: {why}"
         else:
-            rec.status = f"not found: {rec.reason}"
+            rec.status = f"not found: {why}"

@@ -217,9 +217,12 @@ class MissionConfig:
         _check_bounded(self.speed_m_s, "speed_m_s", MIN_SPEED_M_S, MAX_SPEED_M_S)
         check_positive_scalar(self.scan_spacing_m, "scan_spacing_m")
         if self.scan_spacing_m >= self.wur_ground_range_m:
+            highest = math.sqrt(max(self.wur.range_m**2 - self.scan_spacing_m**2, 0.0))
             raise ValueError(
                 f"`scan_spacing_m` ({self.scan_spacing_m:g} m) must be below the wake-up radio's "
-                f"ground range ({self.wur_ground_range_m:.1f} m at this altitude)"
+                f"ground range ({self.wur_ground_range_m:.1f} m at `altitude_m` "
+                f"{self.altitude_m:g} m): fly lower (below {highest:.1f} m at this spacing) "
+                "or space the scan lines closer"
             )
         lines = math.ceil(self.area_m[0] / self.scan_spacing_m)
         if lines > MAX_SCAN_LINES:
