@@ -96,6 +96,7 @@ def test_sentinel_rows_are_dropped_and_counted(tmp_path):
     log = read_flight_log(_log(tmp_path, rows))
     assert log.n_rows == 6
     assert log.dropped_rows == {
+        "time_out_of_order": 0,
         "range_0_mm": 1,
         "gps_0_0": 1,
         "range_65535_mm": 1,
@@ -160,7 +161,13 @@ def test_headed_csv_reads_case_and_bom_insensitively(tmp_path):
     log = read_flight_log(path, "csv")
     assert log.format == "csv" and log.yaw_rad is None and log.lost_packets is None
     assert log.n_rows == 2
-    assert log.dropped_rows == {"range_0_mm": 1, "gps_0_0": 1, "duplicate_row": 0, "gps_jump": 0}
+    assert log.dropped_rows == {
+        "time_out_of_order": 0,
+        "range_0_mm": 1,
+        "gps_0_0": 1,
+        "duplicate_row": 0,
+        "gps_jump": 0,
+    }
     assert log.line_number.tolist() == [3, 6]
     np.testing.assert_array_equal(log.slant_range_m, [20.0, 22.0])
 

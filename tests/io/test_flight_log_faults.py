@@ -188,3 +188,28 @@ def test_a_comment_line_in_an_fwf_log_is_named(tmp_path, flight_lines):
     path = _write(tmp_path, ["# flight 3, field B", *flight_lines[:20]])
     with pytest.raises(ValueError, match=r"line 1: a '#' comment"):
         read_flight_log(path)
+
+
+@pytest.mark.parametrize("shift_s", [-0.005, +0.5])
+def test_a_single_row_out_of_time_order_is_dropped_and_counted(tmp_path, flight_lines, shift_s):
+    """Was: one row 5 ms back refused the whole log. A stale (earlier) or glitched (later)
+    timestamp on one row drops that row - the one its neighbours place wrongly."""
+    lines = list(flight_lines)
+    k = _airborne_row(lines)
+    cells = _cells(lines[k])
+    reference = int(_cells(lines[k - 1 if shift_s < 0 else k + 1])[1])
+    cells[1] = str(reference + round(shift_s * 1e5))
+    lines[k] = ",".join(cells)
+    log = read_flight_log(_write(tmp_path, lines))
+    assert log.dropped_rows["time_out_of_order"] == 1
+    assert k + 1 not in log.line_number  # the changed row, not its neighbour
+    assert k in log.line_number and k + 2 in log.line_number
+
+
+def test_time_going_back_for_good_is_still_refused(tmp_path, flight_lines):
+    # A block of 100 rows logged again (two logs joined): no single row to drop.
+    lines = list(flight_lines)
+    k = _airborne_row(lines)
+    lines = lines[: k + 100] + lines[k : k + 100] + lines[k + 100 :]
+    with pytest.raises(ValueError, match=rf"line {k + 101}, .* a log's time must not go back"):
+        read_flight_log(_write(tmp_path, lines))

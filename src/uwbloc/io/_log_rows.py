@@ -78,12 +78,17 @@ def build_log(
             f"{where} line {int(line_number[k])}, {labels['range']}: {slant_range_m[k]:g} m is "
             "negative"
         )
-    back = np.flatnonzero(np.diff(time_s) < 0)
+    # A single row out of time order (a stale or glitched timestamp) is dropped and counted; a
+    # log whose time goes backwards for good is refused (two logs joined?).
+    misplaced = _out_of_order(time_s)
+    order = np.flatnonzero(~misplaced)
+    back = order[1:][np.diff(time_s[order]) < 0]
     if back.size:
-        k = int(back[0]) + 1
+        k = int(back[0])
+        before = order[np.searchsorted(order, k) - 1]
         raise ValueError(
             f"{where} line {int(line_number[k])}, {labels['time']}: {time_s[k]:.5f} s is before "
-            f"the previous row's {time_s[k - 1]:.5f} s (line {int(line_number[k - 1])}); a log's "
+            f"the previous row's {time_s[before]:.5f} s (line {int(line_number[before])}); a log's "
             "time must not go backwards (two logs joined?)"
         )
     lost = None if counter is None else _lost_packets(counter, time_s)
@@ -93,6 +98,7 @@ def build_log(
     for values in columns if counter is None else [*columns, counter]:
         same[1:] &= values[1:] == values[:-1]
     drop_reasons = {
+        "time_out_of_order": misplaced,
         "range_0_mm": slant_range_m == zero_range_m,
         "gps_0_0": (latitude_deg == 0) & (longitude_deg == 0),
     }
@@ -136,6 +142,28 @@ def build_log(
         fix_sigma_m=kept(fix_sigma_m),
         takeoff_altitude_m=takeoff_altitude_m,
     )
+
+
+def _out_of_order(time_s: np.ndarray) -> np.ndarray:
+    """Single rows whose time breaks the order of their neighbours (which agree with each
+    other): a timestamp above the next row's, or below the previous row's."""
+    t = time_s
+    odd = np.zeros(t.shape, dtype=bool)
+    if t.size < 3:  # two rows out of order: no telling which one is wrong
+        return odd
+    prev, cur, nxt = t[:-2], t[1:-1], t[2:]
+    odd[1:-1] = ((cur > nxt) & (prev <= nxt)) | ((cur < prev) & (nxt >= prev))
+    odd[0] = t[0] > t[1] and t[1] <= t[2]
+    odd[-1] = t[-1] < t[-2] and t[-3] <= t[-2]
+    # Two neighbours out of order with each other: either could be the odd one. Keep the one
+    # closer to where the rows around the pair put it (evenly spaced between them).
+    for k in np.flatnonzero(odd[:-1] & odd[1:]):
+        if 0 < k and k + 2 < t.size:
+            step = (t[k + 2] - t[k - 1]) / 3.0
+            first_off = abs(t[k] - (t[k - 1] + step))
+            second_off = abs(t[k + 1] - (t[k - 1] + 2.0 * step))
+            odd[k + (first_off >= second_off)] = False
+    return odd
 
 
 def _lost_packets(counter: np.ndarray, time_s: np.ndarray) -> int:

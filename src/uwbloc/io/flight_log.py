@@ -14,10 +14,13 @@ Rows the ranging hardware or the GPS flagged as invalid are dropped and counted 
 :attr:`FlightLog.dropped_rows` (never silently): a range of 0 or 65 535 mm (the DW1000 driver's
 "no range" values), a GPS fix of exactly 0/0 (no fix yet), an exact copy of the previous row
 (``"duplicate_row"``: a packet logged twice would count twice in the fit), GPS glitches
-(``"gps_jump"``, below) and, in FWF logs, a truncated last line (``"truncated_last_line"``: a
-logger stopped mid-write). Anything else that is not a well-formed row - a wrong column count, a
-text cell, a NaN, a time going backwards, a latitude outside [-90, 90] - is a ``ValueError``
-naming the file, the line and the column.
+(``"gps_jump"``, below), a single row whose time breaks the order of its neighbours
+(``"time_out_of_order"``: a stale or glitched timestamp; of two neighbours out of order, the
+one further from where the rows around them place it) and, in FWF logs, a truncated last line
+(``"truncated_last_line"``: a logger stopped mid-write). Anything else that is not a
+well-formed row - a wrong column count, a text cell, a NaN, a time going backwards for more
+than one row, a latitude outside [-90, 90] - is a ``ValueError`` naming the file, the line and
+the column.
 
 GPS glitches. A single corrupt fix (a latitude of 0, latitude and longitude swapped, a jump of a
 kilometre) would move the estimate with it, by up to thousands of kilometres. Consecutive rows
@@ -150,8 +153,8 @@ class FlightLog:
         format has no counter.
     dropped_rows : dict
         Rows read but dropped, by reason (``"range_0_mm"``, ``"range_65535_mm"``,
-        ``"gps_0_0"``, ``"duplicate_row"``, ``"gps_jump"``, ``"truncated_last_line"``; see the
-        module docstring).
+        ``"gps_0_0"``, ``"duplicate_row"``, ``"gps_jump"``, ``"time_out_of_order"``,
+        ``"truncated_last_line"``; see the module docstring).
     waypoint_mark : ndarray of int or None
         uwbloc's simulated logs mark the rows the simulated drone used for its fix: 1-based
         way-point order, 0 for other rows (FWF column 9, unused by FWF itself).
