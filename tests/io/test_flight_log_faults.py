@@ -213,3 +213,16 @@ def test_time_going_back_for_good_is_still_refused(tmp_path, flight_lines):
     lines = lines[: k + 100] + lines[k : k + 100] + lines[k + 100 :]
     with pytest.raises(ValueError, match=rf"line {k + 101}, .* a log's time must not go back"):
         read_flight_log(_write(tmp_path, lines))
+
+
+def test_too_few_waypoints_says_how_many_rows_were_dropped(tmp_path, flight_lines):
+    """Was "has 2 new GPS fixes while airborne" with no word of the ~12,000 ranges dropped."""
+    lines = []
+    for k, line in enumerate(flight_lines):
+        cells = _cells(line)
+        if k not in (6000, 7000):
+            cells[2] = "65535"
+        lines.append(",".join(cells))
+    log = read_flight_log(_write(tmp_path, lines))
+    with pytest.raises(ValueError, match=r"rows kept of \d+ \(.*\d+ range_65535_mm dropped\)"):
+        uwbloc.replay_flight(log)

@@ -190,6 +190,10 @@ def log_waypoints(
             hint = f" (no row reaches `takeoff_altitude_m` = {log.takeoff_altitude_m:g} m)"
         elif n_short and range_bias_m:
             hint = f" (is `range_bias_m` = {range_bias_m:g} m right?)"
+        dropped = sum(log.dropped_rows.values())
+        if dropped:
+            counts = ", ".join(f"{v} {k}" for k, v in log.dropped_rows.items() if v)
+            hint += f"; {log.n_rows} rows kept of {log.n_rows + dropped} ({counts} dropped)"
         raise ValueError(
             f"`log` {log.source!r} has {rows.size} {where}{detail}; at least 3 are needed{hint}"
         )
