@@ -5,6 +5,8 @@ Imports :mod:`uwbloc.simulation` and below.
 
 from uwbloc.io.flight_log import (
     DEFAULT_TAKEOFF_ALTITUDE_M,
+    MAX_GROUND_BIAS_M,
+    MAX_GROUND_SPEED_M_S,
     MAX_LOG_ROWS,
     FlightLog,
     detect_takeoff,
@@ -36,6 +38,8 @@ __all__ = [
     "DEFAULT_TAKEOFF_ALTITUDE_M",
     "FWF_COLUMNS",
     "LAYOUTS",
+    "MAX_GROUND_BIAS_M",
+    "MAX_GROUND_SPEED_M_S",
     "MAX_LOG_ROWS",
     "EnuFrame",
     "FlightLog",
