@@ -234,3 +234,12 @@ def test_quiet_hides_progress_not_where_the_files_went(argv, log_path, tmp_path,
     argv = [log_path if a == "LOG" else a for a in argv]
     assert main([*argv, "--out", str(tmp_path), "-q"]) in (0, 1)
     assert f"{tmp_path}" in next(ln for ln in capsys.readouterr().out.splitlines() if "wrote" in ln)
+
+
+def test_robust_on_a_three_waypoint_log_names_the_flag(tmp_path, capsys):
+    assert main(["mission", "--log-out", str(tmp_path), "-q", "--seed", "3"]) == 0
+    capsys.readouterr()
+    short = [p for p in sorted(tmp_path.glob("node_*.csv")) if len(p.read_text().splitlines()) == 3]
+    assert short, "the default mission has nodes localised from three way-points"
+    assert main(["replay", str(short[0]), "--robust"]) == 2
+    assert "--robust needs at least 4 way-points" in capsys.readouterr().err

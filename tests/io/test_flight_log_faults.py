@@ -11,7 +11,9 @@ import numpy as np
 import pytest
 
 import uwbloc
+from uwbloc.experiments.synthetic_flight import SyntheticFlightConfig
 from uwbloc.io import read_flight_log
+from uwbloc.io._log_rows import build_log
 
 # The estimate with one glitch row dropped differs from the clean log's by that row's share of
 # the fit (1 of ~1000 way-points): millimetres.
@@ -226,3 +228,74 @@ def test_too_few_waypoints_says_how_many_rows_were_dropped(tmp_path, flight_line
     log = read_flight_log(_write(tmp_path, lines))
     with pytest.raises(ValueError, match=r"rows kept of \d+ \(.*\d+ range_65535_mm dropped\)"):
         uwbloc.replay_flight(log)
+
+
+# --- second pass (adversarial review of the cleaning) -------------------------------------
+
+
+@pytest.mark.parametrize(("speed_m_s", "gps_rate_hz"), [(12.0, 1.0), (25.0, 1.0), (25.0, 5.0)])
+def test_a_fast_drone_with_slow_gps_is_no_glitch(tmp_path, speed_m_s, gps_rate_hz):
+    """Was refused ("jumps 11 m in 0.02 s"): the speed test timed one ranging period instead of
+    the time between GPS updates."""
+    config = SyntheticFlightConfig(speed_m_s=speed_m_s, gps_rate_hz=gps_rate_hz, duration_s=90.0)
+    path = uwbloc.synthetic_fwf_flight(config, rng=0).write(tmp_path / "fast.csv")
+    assert read_flight_log(path).dropped_rows["gps_jump"] == 0
+
+
+def test_noisy_slow_gps_drops_no_good_rows(tmp_path):
+    config = SyntheticFlightConfig(
+        speed_m_s=9.0, gps_rate_hz=1.0, gps_rmse_m=2.0, gps_correlation_s=5.0, duration_s=120.0
+    )
+    for seed in range(3):
+        path = uwbloc.synthetic_fwf_flight(config, rng=seed).write(tmp_path / f"n{seed}.csv")
+        assert read_flight_log(path).dropped_rows["gps_jump"] == 0
+
+
+@pytest.mark.parametrize("no_fix_s", [9.0, 11.0])
+def test_a_first_gps_fix_during_the_climb_leaves_the_ground_reading_alone(tmp_path, no_fix_s):
+    """Was: rows without a fix were dropped before the take-off detection, so the climb became
+    the 'ground' (2.3-5.3 m of bias instead of 0.35 m, estimates 1-2 m off)."""
+    config = SyntheticFlightConfig(gps_no_fix_s=no_fix_s)
+    path = uwbloc.synthetic_fwf_flight(config, rng=1).write(tmp_path / "late.csv")
+    log = read_flight_log(path)
+    assert log.ground_altitude_m == pytest.approx(config.baro_bias_m, abs=0.1)
+    # No fix on the ground: the take-off point (the truth's reference) is unknown, and it says so.
+    with pytest.raises(ValueError, match="has no GPS fix before take-off"):
+        uwbloc.replay_flight(log, truth_ahead_m=1.1)
+
+
+def _rows(t, counter):
+    n = len(t)
+    return build_log(
+        source="x", format="fwf", time_s=np.asarray(t, float),
+        slant_range_m=20.0 + np.arange(n) * 1e-3, altitude_m=np.full(n, 15.0),
+        latitude_deg=np.full(n, 47.0), longitude_deg=np.full(n, 8.0), yaw_rad=None,
+        line_number=np.arange(1, n + 1), counter=np.asarray(counter, float),
+    )  # fmt: skip
+
+
+def test_lost_packets_pause_255_and_a_change_of_rate():
+    # A pause of 60 s with a contiguous counter is no loss (was 3072).
+    k = np.arange(2000)
+    t = k * 0.02
+    t[1000:] += 60.0
+    assert _rows(t, k % 256).lost_packets == 0
+    # Exactly 255 lost reads as a counter step of 0 (was 256 or 0).
+    k = np.r_[np.arange(500), np.arange(755, 1500)]
+    assert _rows(k * 0.02, k % 256).lost_packets == 255
+    # 300 lost at 25 Hz after 3000 rows at 50 Hz: read with the local period (was 556).
+    k = np.r_[np.arange(3000), 3000 + np.arange(1000), 4300 + np.arange(1000)]
+    t = np.where(k < 3000, k * 0.02, 60.0 + (k - 3000) * 0.04)
+    assert _rows(t, k % 256).lost_packets == 300
+    # A last row glitched 10^4 s ahead is no 495,104 lost packets.
+    k = np.arange(5000)
+    t = k * 0.02
+    t[-1] = 1e4
+    assert _rows(t, k % 256).lost_packets == 0
+
+
+def test_a_last_line_cut_after_a_comma_is_truncated_not_an_error(tmp_path, flight_lines):
+    lines = list(flight_lines)
+    lines[-1] = lines[-1][: lines[-1].rindex(",") + 1]  # ten cells, the last one empty
+    log = read_flight_log(_write(tmp_path, lines, end=""))
+    assert log.dropped_rows["truncated_last_line"] == 1

@@ -258,5 +258,6 @@ def register(sub: Any) -> None:
             "use format 'fwf'": "drop --format csv",
             "select 'new-fix' instead": "use --select new-fix instead",
             "`robust=True` needs method='newton'": "--robust needs --method newton",
+            "outliers='reject' needs": "--robust needs",
         },
     )

@@ -9,7 +9,44 @@ from scipy.optimize import least_squares
 
 from uwbloc._validation import FloatArray
 from uwbloc.io.flight_waypoints import LogWaypoints
+from uwbloc.localization.result import LocalizationResult
 from uwbloc.localization.uncertainty import DEFAULT_RANGE_SIGMA_M
+
+#: ``FlightReplay.fit_warning`` is raised where the whole flight's residuals are typically
+#: this many times their sigma (robust scale 1.4826 median |res / sigma|): well above the ~1.3
+#: correlated GPS drift gives, well below a second node mixed in (~7) or a GPS glitch (~20).
+MAX_RESIDUAL_SCALE = 2.5
+#: With ``robust=True``, ``FlightReplay.fit_warning`` is raised where more than this share of
+#: the ranges was rejected: NLOS on one range in ten rejects ~12 %, a second node interleaved
+#: ~33 % (and then the fit may have kept the wrong node's).
+MAX_REJECTED_SHARE = 0.25
+
+
+def robust_residual_scale(estimate: LocalizationResult, sigma_m: FloatArray | None) -> float:
+    """``1.4826 median |res_i / sigma_i|`` over the ranges the fit kept (0.1 m if None)."""
+    res = np.asarray(estimate.residuals_m, dtype=float)
+    given = DEFAULT_RANGE_SIGMA_M if sigma_m is None else sigma_m
+    sigma = np.broadcast_to(np.asarray(given, dtype=float), res.shape)
+    keep = np.asarray(estimate.inliers, dtype=bool).reshape(res.shape)
+    return float(1.4826 * np.median(np.abs(res[keep] / sigma[keep]))) if keep.any() else 0.0
+
+
+def fit_warning(estimate: LocalizationResult, scale: float) -> str:
+    """Empty when the whole-flight fit is plausible, else why it is suspect."""
+    rejected = 1.0 - float(np.mean(np.asarray(estimate.inliers, dtype=bool)))
+    if rejected > MAX_REJECTED_SHARE:
+        return (
+            f"POOR: {100 * rejected:.0f} % of the ranges were rejected as outliers (limit "
+            f"{100 * MAX_REJECTED_SHARE:g} %): ranges to another node mixed in? The fit may "
+            "have kept the wrong node's"
+        )
+    if scale <= MAX_RESIDUAL_SCALE:
+        return ""
+    return (
+        f"POOR: the ranges miss the estimate by {scale:.1f} sigma typically (limit "
+        f"{MAX_RESIDUAL_SCALE:g}): ranges to another node mixed in, a GPS or altitude "
+        "reference off, NLOS (try robust=True / --robust), or sigmas too small"
+    )
 
 
 def estimate_slant_bias(wp: LogWaypoints, start_m: FloatArray, sigma_m: float) -> float:

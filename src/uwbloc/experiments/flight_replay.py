@@ -35,7 +35,14 @@ from typing import Any, Literal
 import numpy as np
 
 from uwbloc._validation import FloatArray, check_int, check_positive_scalar
-from uwbloc.experiments._replay_fit import estimate_slant_bias, residual_sigma
+from uwbloc.experiments._replay_fit import (
+    MAX_REJECTED_SHARE,
+    MAX_RESIDUAL_SCALE,
+    estimate_slant_bias,
+    fit_warning,
+    residual_sigma,
+    robust_residual_scale,
+)
 from uwbloc.experiments._replay_windows import alpha_sums_deg, error_by_alpha_sum, policy_windows
 from uwbloc.io.flight_log import FlightLog
 from uwbloc.io.flight_waypoints import LogWaypoints, log_track_m, log_waypoints
@@ -46,7 +53,9 @@ from uwbloc.localization.uncertainty import DEFAULT_RANGE_SIGMA_M
 __all__ = [
     "CHI2_95_2D",
     "DEFAULT_GPS_SIGMA_M",
+    "MAX_REJECTED_SHARE",
     "MAX_REPLAY_WAYPOINTS",
+    "MAX_RESIDUAL_SCALE",
     "MIN_BIAS_WAYPOINTS",
     "FlightReplay",
     "estimate_slant_bias",
@@ -61,14 +70,6 @@ CHI2_95_2D = -2.0 * math.log(0.05)
 MAX_REPLAY_WAYPOINTS = 50
 #: Fewest way-points the range-bias fit (3 unknowns) accepts.
 MIN_BIAS_WAYPOINTS = 10
-#: :attr:`FlightReplay.fit_warning` is raised where the whole flight's residuals are typically
-#: this many times their sigma (robust scale 1.4826 median |res / sigma|): well above the ~1.3
-#: correlated GPS drift gives, well below a second node mixed in (~7) or a GPS glitch (~20).
-MAX_RESIDUAL_SCALE = 2.5
-#: With ``robust=True``, :attr:`FlightReplay.fit_warning` is raised where more than this share of
-#: the ranges was rejected: NLOS on one range in ten rejects ~12 %, a second node interleaved
-#: ~33 % (and then the fit may have kept the wrong node's).
-MAX_REJECTED_SHARE = 0.25
 
 
 @dataclass(frozen=True, eq=False)
@@ -123,30 +124,12 @@ class FlightReplay:
     def residual_scale(self) -> float:
         """Robust scale of the whole flight's residuals in units of their sigma (~1 when the
         ranges fit as stated): ``1.4826 median |res_i / sigma_i|``, over the ranges kept."""
-        res = np.asarray(self.estimate.residuals_m, dtype=float)
-        given = DEFAULT_RANGE_SIGMA_M if self.residual_sigma_m is None else self.residual_sigma_m
-        sigma = np.broadcast_to(np.asarray(given, dtype=float), res.shape)
-        keep = np.asarray(self.estimate.inliers, dtype=bool).reshape(res.shape)
-        return float(1.4826 * np.median(np.abs(res[keep] / sigma[keep]))) if keep.any() else 0.0
+        return robust_residual_scale(self.estimate, self.residual_sigma_m)
 
     @property
     def fit_warning(self) -> str:
-        """ "" when the ranges fit, else why the whole-flight estimate is suspect."""
-        scale = self.residual_scale
-        rejected = 1.0 - float(np.mean(np.asarray(self.estimate.inliers, dtype=bool)))
-        if rejected > MAX_REJECTED_SHARE:
-            return (
-                f"POOR: {100 * rejected:.0f} % of the ranges were rejected as outliers (limit "
-                f"{100 * MAX_REJECTED_SHARE:g} %): ranges to another node mixed in? The fit may "
-                "have kept the wrong node's"
-            )
-        if scale <= MAX_RESIDUAL_SCALE:
-            return ""
-        return (
-            f"POOR: the ranges miss the estimate by {scale:.1f} sigma typically (limit "
-            f"{MAX_RESIDUAL_SCALE:g}): ranges to another node mixed in, a GPS or altitude "
-            "reference off, NLOS (try robust=True / --robust), or sigmas too small"
-        )
+        """Empty when the ranges fit, else why the whole-flight estimate is suspect."""
+        return fit_warning(self.estimate, self.residual_scale)
 
     @property
     def error_m(self) -> float | None:
@@ -377,9 +360,11 @@ def replay_flight(
     truth = None
     if truth_ahead_m is not None:
         if wp.heading_rad is None or wp.origin != "takeoff":
+            late_fix = log.takeoff_index == 0 and log.ground_altitude_m != 0.0
+            why = "has no GPS fix before take-off" if late_fix else "has no ground phase with yaw"
             raise ValueError(
-                "`truth_ahead_m` needs the drone's heading on the ground before take-off, and "
-                f"{log.source!r} has no ground phase with a yaw column"
+                "`truth_ahead_m` needs the drone's position and heading on the ground before "
+                f"take-off, and {log.source!r} {why}"
             )
         truth = float(truth_ahead_m) * np.array([np.sin(wp.heading_rad), np.cos(wp.heading_rad)])
 

@@ -16,6 +16,7 @@ from uwbloc.io.flight_log import (
     DEFAULT_TAKEOFF_ALTITUDE_M,
     MAX_GROUND_SPEED_M_S,
     FlightLog,
+    detect_takeoff,
 )
 
 # GPS noise allowed on top of the speed limit (metres), and the largest share of the rows a
@@ -23,6 +24,10 @@ from uwbloc.io.flight_log import (
 _GPS_JUMP_MARGIN_M = 10.0
 _GPS_GLITCH_SHARE = 0.10
 _EARTH_RADIUS_M = 6_371_008.8
+# Lost packets: rows either side of a gap whose ranging period it is read with, and the longest
+# gap (in exchanges) whose counter wraps are counted (its time tolerance then reaches 64).
+_PERIOD_WINDOW = 100
+_MAX_WRAP_EXCHANGES = 12_800
 
 
 def build_log(
@@ -91,7 +96,8 @@ def build_log(
             f"the previous row's {time_s[before]:.5f} s (line {int(line_number[before])}); a log's "
             "time must not go backwards (two logs joined?)"
         )
-    lost = None if counter is None else _lost_packets(counter, time_s)
+    ordered = ~misplaced
+    lost = None if counter is None else _lost_packets(counter[ordered], time_s[ordered])
     same = np.zeros(time_s.shape, dtype=bool)
     same[1:] = True
     columns = [time_s, slant_range_m, altitude_m, latitude_deg, longitude_deg]
@@ -117,6 +123,11 @@ def build_log(
         counts["gps_jump"] = int(np.count_nonzero(glitch))
         dropped |= glitch
     keep = ~dropped
+    # The barometer is good on rows without a GPS fix or a range: the ground phase is read
+    # over them too (a first fix during the climb must not make the climb the ground).
+    _, ground, _ = detect_takeoff(
+        altitude_m[ordered & ~same], takeoff_altitude_m=takeoff_altitude_m
+    )
     if not np.any(keep):
         raise ValueError(
             f"{where}: every one of its {time_s.size} rows is flagged invalid "
@@ -141,6 +152,7 @@ def build_log(
         waypoint_mark=kept(waypoint_mark),
         fix_sigma_m=kept(fix_sigma_m),
         takeoff_altitude_m=takeoff_altitude_m,
+        ground_reference_m=ground,
     )
 
 
@@ -167,18 +179,35 @@ def _out_of_order(time_s: np.ndarray) -> np.ndarray:
 
 
 def _lost_packets(counter: np.ndarray, time_s: np.ndarray) -> int:
-    """Exchanges missing by the mod-256 counter, with wrapped gaps restored from the time."""
+    """Exchanges missing by the mod-256 counter, with wrapped gaps restored from the time.
+
+    A step of the counter counts ``step - 1`` lost exchanges (mod 256; a repeat is a duplicated
+    packet). Where the time since the previous row says more went missing - by the ranging
+    period around that row - the multiple of 256 the counter wrapped through is added, if the
+    time agrees with it to a few periods. Gaps longer than :data:`_MAX_WRAP_EXCHANGES` are
+    read as pauses (no time resolution is fine enough to count wraps there), as is a
+    contiguous counter over a long gap.
+    """
     step = np.mod(np.diff(counter.astype(np.int64)), 256)
-    # A repeated counter (step 0) is a duplicated packet, not 255 lost ones.
-    counted = np.where(step == 0, 0, step - 1)
     dt = np.diff(time_s)
-    regular = dt[(step == 1) & (dt > 0)]
-    if regular.size == 0:
+    regular = np.where((step == 1) & (dt > 0), dt, np.nan)
+    counted = np.where(step == 0, 0, step - 1)
+    if np.all(np.isnan(regular)):
         return int(np.sum(counted))
-    period = float(np.median(regular))
-    by_time = np.round(dt / period) - 1.0
-    wraps = np.maximum(np.round((by_time - counted) / 256.0), 0.0)
-    return int(np.sum(counted + 256 * wraps.astype(np.int64)))
+    period = float(np.nanmedian(regular))
+    extra = 0
+    # Only steps whose time could hide a wrap (or 255 lost, a counter step of 0) need a look.
+    for k in np.flatnonzero(dt > (counted + 128) * period):
+        local = regular[max(0, k - _PERIOD_WINDOW) : k + _PERIOD_WINDOW]
+        here = float(np.nanmedian(local)) if np.any(~np.isnan(local)) else period
+        by_time = round(dt[k] / here) - 1
+        if by_time > _MAX_WRAP_EXCHANGES:
+            continue
+        base = 255 if step[k] == 0 else int(counted[k])
+        wraps = max(round((by_time - base) / 256), 0)
+        if abs(by_time - base - 256 * wraps) <= max(3.0, 0.005 * by_time):
+            extra += base - int(counted[k]) + 256 * wraps
+    return int(np.sum(counted)) + extra
 
 
 def _distance_m(lat1: Any, lon1: Any, lat2: Any, lon2: Any) -> Any:
@@ -206,17 +235,18 @@ def _gps_glitches(
     new = np.ones(rows.size, dtype=bool)
     new[1:] = (lat[1:] != lat[:-1]) | (lon[1:] != lon[:-1])
     first = np.flatnonzero(new)  # first row of each segment (one fix repeated)
-    last = np.r_[first[1:] - 1, rows.size - 1]
-    s_lat, s_lon, t_first, t_last = lat[first], lon[first], t[first], t[last]
+    s_lat, s_lon, t_first = lat[first], lon[first], t[first]
 
     def reachable(a: int, b: int) -> bool:
-        # From segment a's last row to segment b's first (GPS updates lag the ranging).
-        gap_s = abs(t_first[b] - t_last[a]) if b > a else abs(t_first[a] - t_last[b])
+        # Between the epochs the two fixes first appear at: a GPS reports a position once per
+        # update, so a fix covers the flight since the previous one (1 s at 1 Hz), not the one
+        # ranging period between the last row of one fix and the first of the next.
+        gap_s = abs(t_first[b] - t_first[a])
         limit = max_speed_m_s * gap_s + _GPS_JUMP_MARGIN_M
         return bool(_distance_m(s_lat[a], s_lon[a], s_lat[b], s_lon[b]) <= limit)
 
     step_m = _distance_m(s_lat[:-1], s_lon[:-1], s_lat[1:], s_lon[1:])
-    limit_m = max_speed_m_s * (t_first[1:] - t_last[:-1]) + _GPS_JUMP_MARGIN_M
+    limit_m = max_speed_m_s * np.diff(t_first) + _GPS_JUMP_MARGIN_M
     breaks = np.flatnonzero(step_m > limit_m)
     glitch = np.zeros(time_s.shape, dtype=bool)
     if breaks.size == 0:
@@ -243,7 +273,7 @@ def _gps_glitches(
         k = int(breaks[0])
         raise ValueError(
             f"{where} line {int(line_number[rows[first[k + 1]]])}: the GPS fix jumps "
-            f"{step_m[k]:.0f} m in {t_first[k + 1] - t_last[k]:.2f} s (faster than "
+            f"{step_m[k]:.0f} m in {t_first[k + 1] - t_first[k]:.2f} s (faster than "
             f"max_speed_m_s = {max_speed_m_s:g} m/s), and {off} of {rows.size} rows lie off the "
             "longest consistent track: two flights joined, or a GPS that cannot be trusted "
             "(max_speed_m_s=math.inf turns the test off)"

@@ -32,16 +32,23 @@ line of the first break otherwise (two flights joined, or a GPS that cannot be t
 ``max_speed_m_s=math.inf`` turns the test off.
 
 Lost packets. The FWF counter is mod 256: a gap of more than 255 exchanges would read as a few.
-Each step is cross-checked with the time elapsed over the median exchange period, and the
-multiple of 256 that reconciles the two is added.
+A step whose time could hide a wrap is read with the ranging period around it (the median of
+100 steps either side), and the multiple of 256 that reconciles counter and time is added when
+they agree to a few periods; a contiguous counter over a long gap is a pause, not a loss, and
+gaps longer than 12,800 exchanges (4 min at 54 Hz) are read as pauses too.
+
+The ground reading is found over every row in time order, also those dropped for want of a
+GPS fix or a range (their barometer is good): a first fix during the climb does not make the
+climb the ground.
 
 Take-off detection (:func:`detect_takeoff`). The barometer reads the height above the point
 where it was zeroed - the ground, FWF Sec. 4.1 - up to a bias. The rows before the first one
-whose altitude reaches ``takeoff_altitude_m`` (1 m) are the ground phase; their median altitude
-is the barometer's bias, subtracted from every altitude (:attr:`FlightLog.height_m`). A row is
-airborne where that height is at least ``takeoff_altitude_m``; the take-off is the first airborne
-row. A log that starts in the air (a simulated session) has no ground phase and no bias
-correction. (FWF's column 7, 0 before take-off and 1 after, is undocumented and not used.)
+whose altitude reaches ``takeoff_altitude_m`` (1 m) are the ground phase, up to where the climb
+starts (0.5 m above the first reading); their median altitude is the barometer's bias,
+subtracted from every altitude (:attr:`FlightLog.height_m`). A row is airborne where that height
+is at least ``takeoff_altitude_m``; the take-off is the first airborne row. A log that starts
+in the air (a simulated session) has no ground phase and no bias correction. (FWF's column 7, 0
+before take-off and 1 after, is undocumented and not used.)
 """
 
 from __future__ import annotations
@@ -73,6 +80,8 @@ DEFAULT_TAKEOFF_ALTITUDE_M = 1.0
 #: Largest barometer reading taken as a ground bias when the log starts below it and later climbs
 #: (a sensor not zeroed at power-on, pressure drift); a log starting higher starts in the air.
 MAX_GROUND_BIAS_M = 5.0
+# Rise above the first reading that ends the ground phase (barometer noise is ~0.1 m).
+_GROUND_MARGIN_M = 0.5
 #: Ground speed no GPS track may exceed between fixes (m/s): faster moves are glitches.
 MAX_GROUND_SPEED_M_S = 30.0
 #: Largest log read by default: 20 million rows, 4.6 days of ranging at 50 Hz (a FWF flight of
@@ -81,7 +90,10 @@ MAX_LOG_ROWS = 20_000_000
 
 
 def detect_takeoff(
-    altitude_m: np.ndarray, *, takeoff_altitude_m: float = DEFAULT_TAKEOFF_ALTITUDE_M
+    altitude_m: np.ndarray,
+    *,
+    takeoff_altitude_m: float = DEFAULT_TAKEOFF_ALTITUDE_M,
+    ground_altitude_m: float | None = None,
 ) -> tuple[np.ndarray, float, int | None]:
     """The airborne mask, the ground reading and the take-off row of a barometer trace.
 
@@ -91,6 +103,9 @@ def detect_takeoff(
         Barometric altitude per row, in time order.
     takeoff_altitude_m : float
         Height above the ground reading at which the drone counts as airborne.
+    ground_altitude_m : float, optional
+        The ground reading, when known already (the readers find it over every row, also
+        those dropped for want of a GPS fix or a range: their barometer is good).
 
     Returns
     -------
@@ -100,8 +115,9 @@ def detect_takeoff(
         threshold during the climb only leaves that row out, and a log holding two flights
         has two airborne stretches.
     ground_altitude_m : float
-        Median altitude of the rows before the first one reaching ``takeoff_altitude_m``
-        above the first reading (0 when the log starts in the air). A first reading of
+        Median altitude of the ground phase: the rows before the first one that rises
+        ``min(takeoff_altitude_m, 0.5 m)`` above the first reading, all of them before the first
+        one reaching ``takeoff_altitude_m`` (0 when the log starts in the air). A first reading of
         ``takeoff_altitude_m`` or more counts as a ground bias when it is below
         :data:`MAX_GROUND_BIAS_M` and the log later climbs ``takeoff_altitude_m`` above it.
     takeoff_index : int or None
@@ -109,6 +125,10 @@ def detect_takeoff(
     """
     check_positive_scalar(takeoff_altitude_m, "takeoff_altitude_m")
     alt = np.asarray(altitude_m, dtype=float)
+    if ground_altitude_m is not None:
+        airborne = (alt - ground_altitude_m) >= takeoff_altitude_m
+        rows = np.flatnonzero(airborne)
+        return airborne, float(ground_altitude_m), (int(rows[0]) if rows.size else None)
     above = np.flatnonzero(alt >= takeoff_altitude_m)
     if above.size and above[0] == 0 and alt[0] < MAX_GROUND_BIAS_M:
         # A barometer reading >= the threshold on the ground (not zeroed): the climb is what
@@ -119,7 +139,11 @@ def detect_takeoff(
     if above.size == 0:
         return np.zeros(alt.shape, dtype=bool), float(np.median(alt)) if alt.size else 0.0, None
     first = int(above[0])
-    ground = float(np.median(alt[:first])) if first > 0 else 0.0
+    ground = 0.0
+    if first > 0:
+        # The climb starts before the threshold: leave its rows out of the ground reading.
+        rise = np.flatnonzero(alt[:first] >= alt[0] + min(takeoff_altitude_m, _GROUND_MARGIN_M))
+        ground = float(np.median(alt[: int(rise[0]) if rise.size and rise[0] > 0 else first]))
     airborne = (alt - ground) >= takeoff_altitude_m
     rows = np.flatnonzero(airborne)
     return airborne, ground, (int(rows[0]) if rows.size else None)
@@ -179,6 +203,8 @@ class FlightLog:
     waypoint_mark: np.ndarray | None = None
     fix_sigma_m: np.ndarray | None = None
     takeoff_altitude_m: float = DEFAULT_TAKEOFF_ALTITUDE_M
+    #: The ground reading when the reader found it over all rows (None: from these rows).
+    ground_reference_m: float | None = None
     #: True for the rows logged in flight (see :func:`detect_takeoff`).
     airborne: np.ndarray = field(init=False)
     #: The barometer's reading on the ground before take-off (its bias), or 0.
@@ -194,7 +220,9 @@ class FlightLog:
         if n == 0:
             raise ValueError("a flight log needs at least one row")
         airborne, ground, takeoff = detect_takeoff(
-            self.altitude_m, takeoff_altitude_m=self.takeoff_altitude_m
+            self.altitude_m,
+            takeoff_altitude_m=self.takeoff_altitude_m,
+            ground_altitude_m=self.ground_reference_m,
         )
         object.__setattr__(self, "airborne", airborne)
         object.__setattr__(self, "ground_altitude_m", ground)

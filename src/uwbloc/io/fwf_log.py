@@ -33,6 +33,7 @@ from __future__ import annotations
 import io
 import math
 import os
+from array import array
 from pathlib import Path
 
 import numpy as np
@@ -75,6 +76,8 @@ TIMESTAMP_PER_S = 100_000.0
 NO_RANGE_MM = 65535.0
 # A row of ten numbers is far shorter than this; a larger file cannot hold max_rows rows of sense.
 _MAX_BYTES_PER_ROW = 256
+# Rows parsed into Python floats before they become one float array.
+_CHUNK_ROWS = 65_536
 
 
 def read_fwf_log(
@@ -110,8 +113,10 @@ def read_fwf_log(
             "pass max_rows= to read it"
         )
     rows: list[list[float]] = []
-    lines: list[int] = []
-    short: str | None = None  # a short row's error, raised unless it is the cut-off last line
+    chunks: list[np.ndarray] = []  # parsed rows as float arrays: ~80 B a row, not ~860
+    lines = array("q")  # line numbers, 8 B a row
+    count = 0
+    short: str | None = None  # a bad row's error, raised unless it is the cut-off last line
     truncated = 0
     with file.open("rb") as handle:
         for number, raw in enumerate(handle, start=1):
@@ -130,6 +135,8 @@ def read_fwf_log(
                     f"{where} line {number}: a '#' comment; an FWF log holds only rows of "
                     f"{len(FWF_COLUMNS)} numbers (remove the comment lines)"
                 )
+            # A last line without its line end may be cut anywhere (the logger stopped).
+            cut = not raw.endswith(b"\n") and number > 1
             cells = text.split(",")
             if len(cells) != len(FWF_COLUMNS):
                 message = (
@@ -137,20 +144,33 @@ def read_fwf_log(
                     f"{len(FWF_COLUMNS)} ({', '.join(FWF_COLUMNS)})"
                     + (" - a headed CSV? use format 'csv'" if number == 1 else "")
                 )
-                if len(cells) > len(FWF_COLUMNS) or raw.endswith(b"\n") or number == 1:
+                if len(cells) > len(FWF_COLUMNS) or not cut:
                     raise ValueError(message)
                 short, truncated = message, 1
                 continue
-            rows.append([_cell(c, where, number, k) for k, c in enumerate(cells)])
+            try:
+                rows.append([_cell(c, where, number, k) for k, c in enumerate(cells)])
+            except ValueError as exc:
+                if not cut:
+                    raise
+                short, truncated = str(exc), 1
+                continue
             lines.append(number)
-            if len(rows) > max_rows:
+            count += 1
+            if count > max_rows:
                 raise ValueError(
                     f"{where} holds more than {max_rows:,} rows; pass max_rows= to read it"
                 )
-    if not rows:
+            if len(rows) == _CHUNK_ROWS:
+                chunks.append(np.array(rows))
+                rows = []
+    if rows:
+        chunks.append(np.array(rows))
+    if not chunks:
         raise ValueError(f"{where} holds no rows")
-    data = np.array(rows)
-    line_number = np.array(lines, dtype=np.int64)
+    data = np.concatenate(chunks)
+    del chunks, rows
+    line_number = np.frombuffer(lines, dtype=np.int64).copy()
     counter = data[:, 0]
     bad = np.flatnonzero((counter != np.round(counter)) | (counter < 0) | (counter > 255))
     if bad.size:
