@@ -1,4 +1,5 @@
-"""The data lines of a small text file: UTF-8 (a byte-order mark dropped), comments skipped."""
+"""Text files read by the CSV readers: their data lines (UTF-8, a byte-order mark dropped,
+comments skipped) and what reads as a number."""
 
 from __future__ import annotations
 
@@ -24,3 +25,12 @@ def data_lines(file: Path, where: str) -> list[tuple[int, str]]:
             f"{where} is not UTF-8 text (byte {exc.start}: a binary file, or another encoding? "
             "save it as CSV UTF-8)"
         ) from None
+
+
+def is_number(text: str) -> bool:
+    """Whether ``text`` reads as a number (a header cell that does is no column name)."""
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True

@@ -20,7 +20,7 @@ import numpy as np
 
 from uwbloc._validation import as_path, check_int
 from uwbloc.io._log_rows import build_log
-from uwbloc.io._text_lines import data_lines
+from uwbloc.io._text_lines import data_lines, is_number
 from uwbloc.io.flight_log import (
     DEFAULT_TAKEOFF_ALTITUDE_M,
     MAX_GROUND_SPEED_M_S,
@@ -60,7 +60,7 @@ def read_flight_log_csv(
         raise ValueError(f"{where} holds more than {max_rows:,} rows; pass max_rows= to read it")
     parsed = csv.reader(text for _, text in lines)
     header = [name.strip().lower() for name in next(parsed)]
-    if all(_looks_numeric(name) for name in header if name):
+    if all(is_number(name) for name in header if name):
         raise ValueError(
             f"{where} line {lines[0][0]}: the first row holds numbers, not column names: an "
             "FWF log (no header)? use format 'fwf'"
@@ -120,11 +120,3 @@ def read_flight_log_csv(
             "longitude": "column 'longitude_deg'",
         },
     )
-
-
-def _looks_numeric(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True

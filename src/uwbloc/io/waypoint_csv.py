@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from uwbloc._validation import as_path, check_choice
-from uwbloc.io._text_lines import data_lines
+from uwbloc.io._text_lines import data_lines, is_number
 from uwbloc.localization.uncertainty import DEFAULT_RANGE_SIGMA_M
 from uwbloc.localization.waypoints import Domain, ShortSlantPolicy, Waypoints
 
@@ -77,7 +77,7 @@ def read_waypoints_csv(
         raise ValueError(f"{where} has no header row")
     parsed = csv.reader(text for _, text in lines)
     header = [name.strip().lower() for name in next(parsed)]
-    if all(_is_number(name) for name in header):
+    if all(is_number(name) for name in header):
         wanted = " or ".join(",".join(cols) for cols in LAYOUTS)
         raise ValueError(
             f"{where} line {lines[0][0]} holds numbers, not a header: the first line must name "
@@ -156,14 +156,6 @@ def read_waypoints_csv(
         domain=domain,
     )
     return wp, origin
-
-
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
 
 
 def _number(cell: str, where: str, line_no: int, column: str) -> float:
