@@ -471,9 +471,10 @@ def cases() -> list[Case]:
         close(NODES),
     )
     add(
-        "anchor_sigma_m with 3-D",
+        "anchor_sigma_m with 3-D",  # supported since issue 10's pass: the node at height 0
         lambda: localize(np.c_[A0, np.full(5, 15.0)], np.hypot(R0, 15.0), anchor_sigma_m=0.3),
-        "error",
+        "any",
+        close(np.r_[N0, 0.0]),
     )
 
     # robust options

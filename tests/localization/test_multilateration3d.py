@@ -273,7 +273,7 @@ BAD_INPUT = [
     (dict(anchors_m=A3, ranges_m=R4, node_height_m=[0, 1]), "`node_height_m` with shape"),
     (dict(anchors_m=A3, ranges_m=R4, node_height_m=np.nan), "`node_height_m` must be finite"),
     (dict(anchors_m=A3, ranges_m=[20, -1, 24, 22]), "`ranges_m` must be >= 0"),
-    (dict(anchors_m=A3, ranges_m=R4, anchor_sigma_m=0.5), "`anchor_sigma_m`"),
+    (dict(anchors_m=A3, ranges_m=R4, anchor_sigma_m=-0.5), "`anchor_sigma_m`"),
     (dict(anchors_m=A3, ranges_m=R4, sigma_m=[1, 2]), "`sigma_m` with shape"),
 ]
 

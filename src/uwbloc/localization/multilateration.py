@@ -129,7 +129,8 @@ def localize(
         ``DEFAULT_RANGE_SIGMA_M = 0.1`` m, the DWM1000 precision used by the paper.
     anchor_sigma_m : array_like, optional
         Standard deviation of the way-point positions themselves (GPS error), per axis: a
-        scalar or ``(..., N)`` (the same on both axes), or ``(..., N, 2)`` (east, north).
+        scalar or ``(..., N)`` (the same on every axis), or ``(..., N, 2)`` (east, north);
+        with 3-D way-points ``(..., N, 3)`` (east, north, up: GPS and barometer).
         Errors-in-variables: to first order a way-point error ``delta_i`` moves range i by
         ``u_i . delta_i`` (``u_i`` the unit vector way-point -> node), so each range gets the
         effective variance ``sigma_i**2 + u_i^T Sigma_i u_i``; the fit's weights and
@@ -237,8 +238,6 @@ def localize(
     options = _robust_options(options, loss, f_scale_m, outliers, estimate_bias)
     anchors = as_float_array(anchors_m, "anchors_m")
     if node_height_m is not None or (anchors.ndim >= 2 and anchors.shape[-1] == 3):
-        if anchor_sigma_m is not None:
-            raise ValueError("`anchor_sigma_m` is not supported with 3-D way-points yet")
         for given, name in (
             (loss != "linear", "loss"),
             (outliers != "keep", "outliers"),
@@ -260,6 +259,7 @@ def localize(
             invalid=invalid,
             side=side,
             node_height_m=node_height_m,
+            anchor_sigma_m=anchor_sigma_m,
         )
     if side is not None:
         raise ValueError("`side` applies to 3-D way-points (..., N, 3) only")

@@ -82,10 +82,15 @@ def localize_3d(
     invalid: InvalidPolicy,
     side: str | None,
     node_height_m: ArrayLike | None,
+    anchor_sigma_m: ArrayLike | None = None,
 ) -> LocalizationResult:
     """Validate and solve 3-D way-point problems; see :func:`uwbloc.localize`.
 
     ``anchors`` is already a float array; the scalar options are already checked.
+    ``anchor_sigma_m`` (scalar, ``(..., N)`` or per axis ``(..., N, 3)``: east, north, up) is
+    the way-points' own error, as in 2-D: range i gets the effective variance ``sigma_i**2 +
+    u_i^T Sigma_i u_i`` (``u_i`` the unit vector way-point -> node), the isotropic mean first
+    and, for per-axis values, once more at the estimate (started there).
     """
     if anchors.ndim < 2 or anchors.shape[-1] != 3:
         raise ValueError(
@@ -137,24 +142,45 @@ def localize_3d(
             if not np.all(np.isfinite(height)):
                 raise ValueError("`node_height_m` must be finite; it holds NaN or inf")
     flat_sigma = None if sigma is None else sigma.reshape(-1, n)
-    parts = [
-        _solve_chunk(
-            a[sl],
-            r[sl],
-            None if flat_sigma is None else flat_sigma[sl],
-            None if height is None else height[sl],
-            None if x0 is None else x0[sl],
-            method,
-            side,
-            max_iterations,
-            tol_m,
-        )
-        # An empty batch still runs one (empty) chunk: the result has its shape.
-        for sl in (slice(lo, lo + CHUNK_SIZE) for lo in range(0, max(len(r), 1), CHUNK_SIZE))
-    ]
-    position, cost, residuals, nit, status, cov, alternative, chi2 = (
-        np.concatenate(field) for field in zip(*parts, strict=True)
-    )
+
+    def solve(flat_sigma: FloatArray | None, x0: FloatArray | None) -> list[np.ndarray]:
+        parts = [
+            _solve_chunk(
+                a[sl],
+                r[sl],
+                None if flat_sigma is None else flat_sigma[sl],
+                None if height is None else height[sl],
+                None if x0 is None else x0[sl],
+                method,
+                side,
+                max_iterations,
+                tol_m,
+            )
+            # An empty batch still runs one (empty) chunk: the result has its shape.
+            for sl in (slice(lo, lo + CHUNK_SIZE) for lo in range(0, max(len(r), 1), CHUNK_SIZE))
+        ]
+        return [np.concatenate(field) for field in zip(*parts, strict=True)]
+
+    if anchor_sigma_m is None:
+        outputs = solve(flat_sigma, x0)
+    else:
+        variance = _anchor_variance(
+            anchor_sigma_m,
+            ranges.shape,
+            single=invalid == "raise" or (invalid == "auto" and not batch_shape),
+        ).reshape(-1, n, 3)
+        base = DEFAULT_RANGE_SIGMA_M if flat_sigma is None else flat_sigma
+        outputs = solve(np.sqrt(np.square(base) + variance.mean(axis=-1)), x0)
+        if np.any(np.ptp(variance, axis=-1) > 0):  # per-axis: re-weight once at the estimate
+            first = outputs[0]
+            offset = first[:, None, :] - a
+            u2 = np.square(offset) / np.maximum(
+                np.sum(np.square(offset), -1, keepdims=True), 1e-300
+            )
+            effective = np.sqrt(np.square(base) + np.sum(u2 * variance, axis=-1))
+            start = np.where(np.isfinite(first), first, a.mean(axis=1))[:, :k]
+            outputs = solve(np.where(np.isfinite(effective), effective, np.nan), start)
+    position, cost, residuals, nit, status, cov, alternative, chi2 = outputs
     crlb = np.sqrt(np.trace(cov, axis1=-2, axis2=-1))
     return LocalizationResult(
         position_m=position.reshape(*batch_shape, 3),
@@ -168,6 +194,30 @@ def localize_3d(
         alternative_position_m=alternative.reshape(*batch_shape, 3),
         ambiguity_chi2=chi2.reshape(batch_shape),
     )
+
+
+def _anchor_variance(value: ArrayLike, shape: tuple[int, ...], *, single: bool) -> FloatArray:
+    """``anchor_sigma_m`` squared per axis, (..., N, 3); NaN where a problem's value is bad.
+
+    Per axis needs the way-point axis too, ``(..., N, 3)`` (a ``(3,)`` value is one sigma per
+    way-point for N = 3, like any ``(N,)``).
+    """
+    sigma = as_float_array(value, "anchor_sigma_m")
+    per_axis = sigma.ndim >= 2 and sigma.shape[-1] == 3 and sigma.shape[-2] == shape[-1]
+    try:
+        full = np.broadcast_to(sigma if per_axis else sigma[..., None], (*shape, 3))
+    except ValueError:
+        raise ValueError(
+            f"`anchor_sigma_m` with shape {sigma.shape} does not broadcast to {shape} (one per "
+            f"way-point) or {(*shape, 3)} (per axis: east, north, up)"
+        ) from None
+    bad = ~np.isfinite(full) | (full < 0)
+    if np.any(bad):
+        # A value without batch axes is shared by every problem: a bad one is a bad argument.
+        if single or sigma.ndim <= 1 + per_axis:
+            raise ValueError("`anchor_sigma_m` must be finite and >= 0")
+        full = np.where(np.any(bad, axis=(-2, -1), keepdims=True), np.nan, full)
+    return np.square(full)
 
 
 def _broadcast(value: ArrayLike, name: str, shape: tuple[int, ...]) -> FloatArray:
@@ -282,9 +332,10 @@ def _solve_chunk(
     gap = np.maximum(alt_cost - cost, 0.0)
     with np.errstate(invalid="ignore", over="ignore"):
         chi2 = np.where(np.isfinite(alt_cost), np.where(gap > 0, gap * chi2_scale, 0.0), np.nan)
-    status |= np.where(ambiguous, int(Status.AMBIGUOUS), 0)
+    # An invalid problem was solved on a placeholder: no flag of that solve is about it.
+    status |= np.where(ambiguous & ~bad, int(Status.AMBIGUOUS), 0)
     if method == "newton":
-        flags = np.where(conv, 0, int(Status.MAX_ITERATIONS))
+        flags = np.where(conv | bad, 0, int(Status.MAX_ITERATIONS))
         status |= np.where(tol == 0.0, int(Status.FIXED_ITERATIONS), flags)
     degenerate = (status & int(Status.DEGENERATE)) != 0
     if np.any(degenerate):
