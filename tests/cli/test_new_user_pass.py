@@ -3,6 +3,8 @@ command line's terms and the file's lines."""
 
 from __future__ import annotations
 
+import json
+
 import pytest
 
 from uwbloc.cli.main import main
@@ -68,3 +70,18 @@ def test_an_exhausted_drone_is_not_the_nodes_battery(capsys):
     out = capsys.readouterr().out
     assert "not found: battery_exhausted (drone endurance)" in out
     assert "ended early: battery_exhausted (the drone's endurance ran out; see --endurance)" in out
+
+
+def test_a_3d_file_takes_anchor_sigma(tmp_path, capsys):
+    # 3-D way-points with GPS error: the ellipse widens (it was "not with x,y,z,slant files").
+    path = tmp_path / "d3.csv"
+    path.write_text(
+        "x,y,z,slant\n0,0,10,11.6\n30,0,18,33.5\n0,30,12,29.6\n25,25,25,37.1\n-20,10,5,23.7\n"
+    )
+    assert main(["localize", str(path), "--json"]) == 0
+    plain = json.loads(capsys.readouterr().out)
+    assert main(["localize", str(path), "--json", "--anchor-sigma", "0.3"]) == 0
+    wide = json.loads(capsys.readouterr().out)
+    assert wide["ellipse_1sigma_m"]["semi_major_m"] > 2 * plain["ellipse_1sigma_m"]["semi_major_m"]
+    assert main(["localize", str(path), "--robust"]) == 2
+    assert "--robust and --estimate-bias apply to ground-range fits" in capsys.readouterr().err

@@ -209,10 +209,11 @@ def _misfit_warning(
     return (
         f"POOR: chi-square {chi2:.4g} > {limit:.3g} ({100 * (1 - MISFIT_ALPHA):g} %, {dof} "
         "degree(s) of freedom): the ranges disagree beyond their sigma. "
+        + ("Outliers" if result.position_m.shape[-1] == 3 else "Outliers (try --robust)")
         + (
-            "Outliers (try --robust), an altitude not above the node, or a sigma too small?"
+            ", an altitude not above the node, or a sigma too small?"
             if altitude
-            else "Outliers (try --robust), or a sigma too small?"
+            else ", or a sigma too small?"
         )
     )
 
@@ -226,10 +227,10 @@ def _real_error_options(args: argparse.Namespace, dim: int) -> dict[str, Any]:
         options.update(ROBUST_UWB)
     if args.estimate_bias:
         options["estimate_bias"] = True
-    if options and dim == 3:
+    if dim == 3 and (args.robust or args.estimate_bias):
         raise ValueError(
-            "--anchor-sigma, --robust and --estimate-bias apply to ground-range fits; "
-            "not with --node-height or x,y,z,slant files yet"
+            "--robust and --estimate-bias apply to ground-range fits; not with --node-height "
+            "or x,y,z,slant files yet"
         )
     if options and args.method != "newton" and set(options) != {"anchor_sigma_m"}:
         raise ValueError("--robust and --estimate-bias need --method newton")
