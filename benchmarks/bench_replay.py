@@ -7,7 +7,7 @@ Run: ``python benchmarks/bench_replay.py [--seeds 30] [--repeat 3]``.
 2. Replays the flights of seeds 0..N-1 in-process and reports the Done-when numbers over them:
    the whole-flight error (goal < 1 m), the largest window error (goal < 100 m), the share of
    windows whose 95 % ellipse holds the truth (goal: most), with the range bias estimated (the
-   default) and without.
+   default), without, and with the slant-domain fit (``domain="slant"``).
 
 The log is synthetic (``uwbloc.experiments.synthetic_flight``), not FWF's field data: the
 numbers say how the replay behaves on realistic data, not what it gives on their flight.
@@ -59,11 +59,16 @@ def main() -> None:
             f"  in-process read + replay: {time.perf_counter() - start:.3f} s "
             f"({replay.waypoints.n_waypoints} way-points, {replay.n_windows} windows)"
         )
-        for bias in ("auto", 0.0):
+        variants = (
+            ("range bias estimated", {"range_bias_m": "auto"}),
+            ("no range-bias correction", {"range_bias_m": 0.0}),
+            ("slant domain, range bias estimated", {"domain": "slant"}),
+        )
+        for label, options in variants:
             rows = []
             for seed in range(args.seeds):
                 synthetic_fwf_flight(rng=seed).write(path)
-                r = replay_flight(read_flight_log(path), truth_ahead_m=1.1, range_bias_m=bias)
+                r = replay_flight(read_flight_log(path), truth_ahead_m=1.1, **options)
                 rows.append(
                     (
                         r.error_m,
@@ -74,7 +79,6 @@ def main() -> None:
                     )
                 )
             a = np.array(rows, dtype=float)
-            label = "range bias estimated" if bias == "auto" else "no range-bias correction"
             print(
                 f"{label}, seeds 0-{args.seeds - 1}: whole-flight error median "
                 f"{np.median(a[:, 0]):.2f} m, max {a[:, 0].max():.2f} m, "

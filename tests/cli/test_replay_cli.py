@@ -83,6 +83,7 @@ def test_a_wider_alpha_sum_spaces_the_windows_wider(log_path, capsys):
         ["--takeoff-altitude-m", "2"],
         ["--no-windows"],
         ["--robust"],
+        ["--domain", "slant"],
     ],
 )
 def test_replay_flags(log_path, capsys, flags):
@@ -102,6 +103,7 @@ def test_replay_flags(log_path, capsys, flags):
     if "--method" in flags:
         assert opts["method"] == "lm"
     assert opts["robust"] is ("--robust" in flags)
+    assert opts["domain"] == ("slant" if "--domain" in flags else "ground")
     assert out["fit_warning"] is None and 0 < out["residual_scale"] < 2.5
 
 
@@ -243,3 +245,8 @@ def test_robust_on_a_three_waypoint_log_names_the_flag(tmp_path, capsys):
     assert short, "the default mission has nodes localised from three way-points"
     assert main(["replay", str(short[0]), "--robust"]) == 2
     assert "--robust needs at least 4 way-points" in capsys.readouterr().err
+
+
+def test_slant_domain_needs_new_fix_without_robust(log_path, capsys):
+    assert main(["replay", log_path, "--domain", "slant", "--robust"]) == 2
+    assert "--domain slant applies to --select new-fix without --robust" in capsys.readouterr().err

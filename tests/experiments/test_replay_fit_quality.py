@@ -88,3 +88,20 @@ def test_robust_needs_newton_and_a_bool(flight, tmp_path):
         uwbloc.replay_flight(log, robust=True, method="lm")
     with pytest.raises(TypeError, match="`robust` must be a bool"):
         uwbloc.replay_flight(log, robust="yes")
+
+
+def test_the_slant_domain_replay(tmp_path, flight):
+    """``domain="slant"``: the slant ranges fitted from (east, north, height), the node at
+    height 0, GPS and barometer error per axis; same way-points and windows as the ground fit."""
+    ground = _replay(tmp_path, flight.text.splitlines(), "g.csv")
+    slant = _replay(tmp_path, flight.text.splitlines(), "s.csv", domain="slant")
+    assert slant.options["domain"] == "slant" and slant.estimate.position_m.shape == (2,)
+    assert slant.n_windows == ground.n_windows
+    np.testing.assert_array_equal(slant.window_index, ground.window_index)
+    assert slant.error_m < 1.0 and slant.fit_warning == ""
+    # Two fits of the same ranges: metres apart would mean a frame or unit mistake.
+    assert np.hypot(*(slant.estimate.position_m - ground.estimate.position_m)) < 0.5
+    with pytest.raises(ValueError, match="`domain='slant'` applies to select='new-fix'"):
+        _replay(tmp_path, flight.text.splitlines(), "r.csv", domain="slant", robust=True)
+    with pytest.raises(ValueError, match="`domain` must be one of"):
+        _replay(tmp_path, flight.text.splitlines(), "d.csv", domain="3d")

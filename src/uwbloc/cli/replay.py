@@ -160,6 +160,7 @@ def run(args: argparse.Namespace) -> int:
         select=args.select,
         method=args.method,
         robust=args.robust,
+        domain=args.domain,
     )
     if args.json:
         planned = [str(out / n) for n in _FILES[: len(_FILES) - args.no_plot]] if out else []
@@ -216,6 +217,13 @@ def register(sub: Any) -> None:
         "S/sqrt(2) per axis",
     )
     p.add_argument(
+        "--domain",
+        choices=("ground", "slant"),
+        default="ground",
+        help="fit the ground-projected ranges (FWF's) or the slant ranges with the node at "
+        "height 0 and GPS/barometer error per axis (the ML fit near overhead)",
+    )
+    p.add_argument(
         "--robust",
         action="store_true",
         help="whole flight: reject ranges that disagree with the rest (NLOS, a second node's) "
@@ -259,5 +267,7 @@ def register(sub: Any) -> None:
             "select 'new-fix' instead": "use --select new-fix instead",
             "`robust=True` needs method='newton'": "--robust needs --method newton",
             "outliers='reject' needs": "--robust needs",
+            "`domain='slant'` applies to select='new-fix' without `robust`": "--domain slant "
+            "applies to --select new-fix without --robust",
         },
     )

@@ -1,14 +1,17 @@
-"""The replay's whole-flight fit helpers: the slant-range bias and each residual's sigma."""
+"""The replay's fit helpers: the slant-range bias, each residual's sigma, the fit warning and
+the slant-domain fit."""
 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 from scipy.optimize import least_squares
 
-from uwbloc._validation import FloatArray
+from uwbloc._validation import FloatArray, check_choice, check_positive_scalar
 from uwbloc.io.flight_waypoints import LogWaypoints
+from uwbloc.localization.multilateration import localize
 from uwbloc.localization.result import LocalizationResult
 from uwbloc.localization.uncertainty import DEFAULT_RANGE_SIGMA_M
 
@@ -81,3 +84,44 @@ def residual_sigma(
         given = DEFAULT_RANGE_SIGMA_M if fix_sigma_m is None else fix_sigma_m
         return np.broadcast_to(np.asarray(given, dtype=float), sigma.shape).copy()
     return np.hypot(sigma, gps_sigma_m / math.sqrt(2.0))
+
+
+def slant_fit(
+    anchors: FloatArray,
+    slant_m: FloatArray,
+    method: str,
+    gps_sigma_m: float,
+    baro_sigma_m: float,
+    slant_sigma_m: float,
+) -> LocalizationResult:
+    """The slant-domain fit (node at height 0) as a ground (east, north) result."""
+    axis = np.array([gps_sigma_m / math.sqrt(2.0)] * 2 + [baro_sigma_m])
+    with np.errstate(all="ignore"):
+        fit = localize(
+            anchors,
+            slant_m,
+            method=method,
+            sigma_m=slant_sigma_m,
+            node_height_m=0.0,
+            anchor_sigma_m=np.broadcast_to(axis, anchors.shape),
+        )
+    return replace(
+        fit,
+        position_m=fit.position_m[..., :2],
+        covariance_m2=fit.covariance_m2[..., :2, :2],
+        alternative_position_m=fit.alternative_position_m[..., :2],
+    )
+
+
+def check_fit_options(
+    robust: bool, method: str, domain: str, baro_sigma_m: float, select: str
+) -> None:
+    """The checks of ``replay_flight``'s ``robust``, ``domain`` and ``baro_sigma_m``."""
+    if not isinstance(robust, bool | np.bool_):
+        raise TypeError(f"`robust` must be a bool, got {type(robust).__name__}")
+    if robust and method != "newton":
+        raise ValueError(f"`robust=True` needs method='newton', got {method!r}")
+    check_choice(domain, "domain", ("ground", "slant"))
+    check_positive_scalar(baro_sigma_m, "baro_sigma_m", allow_zero=True)
+    if domain == "slant" and (select == "marked" or robust):
+        raise ValueError("`domain='slant'` applies to select='new-fix' without `robust`")

@@ -38,10 +38,12 @@ from uwbloc._validation import FloatArray, check_int, check_positive_scalar
 from uwbloc.experiments._replay_fit import (
     MAX_REJECTED_SHARE,
     MAX_RESIDUAL_SCALE,
+    check_fit_options,
     estimate_slant_bias,
     fit_warning,
     residual_sigma,
     robust_residual_scale,
+    slant_fit,
 )
 from uwbloc.experiments._replay_windows import alpha_sums_deg, error_by_alpha_sum, policy_windows
 from uwbloc.io.flight_log import FlightLog
@@ -52,6 +54,7 @@ from uwbloc.localization.uncertainty import DEFAULT_RANGE_SIGMA_M
 
 __all__ = [
     "CHI2_95_2D",
+    "DEFAULT_BARO_SIGMA_M",
     "DEFAULT_GPS_SIGMA_M",
     "MAX_REJECTED_SHARE",
     "MAX_REPLAY_WAYPOINTS",
@@ -64,6 +67,8 @@ __all__ = [
 
 #: Per-axis GPS error of a fix relative to the take-off fix (FWF Sec. 5.2: RMSE 0.6 m a fix).
 DEFAULT_GPS_SIGMA_M = 0.6
+#: Barometric height error of a fix for ``domain="slant"`` (0.1 m: an MS5611's resolution).
+DEFAULT_BARO_SIGMA_M = 0.1
 #: 95 % quantile of the chi-square distribution with 2 degrees of freedom: -2 ln(0.05).
 CHI2_95_2D = -2.0 * math.log(0.05)
 #: Largest window size accepted.
@@ -270,6 +275,8 @@ def replay_flight(
     method: str = "newton",
     window_max_s: float = 60.0,
     robust: bool = False,
+    domain: Literal["ground", "slant"] = "ground",
+    baro_sigma_m: float = DEFAULT_BARO_SIGMA_M,
 ) -> FlightReplay:
     """Replay ``log`` (see the module docstring).
 
@@ -307,6 +314,10 @@ def replay_flight(
         Fit the whole flight with :data:`~uwbloc.ROBUST_UWB` (ranges inconsistent with the rest
         rejected, as NLOS or a second node's would be; windows have none to spare); needs
         ``method="newton"``.
+    domain, baro_sigma_m : {"ground", "slant"}, float
+        ``"ground"`` (FWF's): fit the ground ranges ``sqrt(z^2 - a^2)``; ``"slant"``: the slant
+        ranges from (east, north, height) with the node at height 0 (the ML fit near overhead),
+        GPS and ``baro_sigma_m`` (0.1 m) as errors-in-variables.
 
     Returns
     -------
@@ -331,10 +342,7 @@ def replay_flight(
     gps = check_positive_scalar(gps_sigma_m, "gps_sigma_m", allow_zero=True)
     check_positive_scalar(slant_sigma_m, "slant_sigma_m")
     check_positive_scalar(window_max_s, "window_max_s")
-    if not isinstance(robust, bool | np.bool_):
-        raise TypeError(f"`robust` must be a bool, got {type(robust).__name__}")
-    if robust and method != "newton":
-        raise ValueError(f"`robust=True` needs method='newton', got {method!r}")
+    check_fit_options(robust, method, domain, baro_sigma_m, select)
     if truth_ahead_m is not None:
         check_positive_scalar(truth_ahead_m, "truth_ahead_m", allow_zero=True)
     bias = 0.0
@@ -381,16 +389,22 @@ def replay_flight(
             kwargs["sigma_m"] = sigma
             if gps > 0:
                 kwargs["anchor_sigma_m"] = gps / math.sqrt(2.0)
+        if domain == "slant":
+            return slant_fit(anchors, ranges, method, gps, baro_sigma_m, slant_sigma_m)
         with np.errstate(all="ignore"):
             return localize(anchors, ranges, **kwargs)
 
     points, ranges, sigma = wp.waypoints.positions_m, wp.waypoints.ranges_m, wp.waypoints.sigma_m
     assert sigma is not None
-    whole = solve(points, ranges, sigma, whole=True)
+    fit_points, fit_ranges, fit_sigma = points, ranges, sigma
+    if domain == "slant":  # 3-D way-points (east, north, height) and the slant ranges
+        fit_points, fit_ranges = np.c_[points, wp.height_m], wp.slant_range_m
+        fit_sigma = np.full(fit_ranges.shape, float(slant_sigma_m))
+    whole = solve(fit_points, fit_ranges, fit_sigma, whole=True)
     drift = gps * gps * np.eye(2)
     covariance = np.asarray(whole.covariance_m2) + drift
     lat, lon = wp.frame.to_geodetic(*np.asarray(whole.position_m))
-    index = policy_windows(
+    index = policy_windows(  # the policy's windows on the ground, whichever domain fits them
         points,
         ranges,
         wp.time_s,
@@ -399,11 +413,11 @@ def replay_flight(
         max_s=window_max_s,
     )
     if index.shape[0]:
-        windows = solve(points[index], ranges[index], sigma[index])
+        windows = solve(fit_points[index], fit_ranges[index], fit_sigma[index])
         window_cov = np.asarray(windows.covariance_m2) + drift
         alpha = alpha_sums_deg(points[index], np.asarray(whole.position_m))
     else:
-        windows = solve(np.zeros((0, n, 2)), np.zeros((0, n)), np.ones((0, n)))
+        windows = solve(np.zeros((0, n, fit_points.shape[-1])), np.zeros((0, n)), np.ones((0, n)))
         window_cov, alpha = np.zeros((0, 2, 2)), np.zeros(0)
     options = {
         "n_waypoints": n,
@@ -416,6 +430,7 @@ def replay_flight(
         "method": method,
         "window_max_s": float(window_max_s),
         "robust": bool(robust),
+        "domain": domain,
     }
     return FlightReplay(
         log=log,
