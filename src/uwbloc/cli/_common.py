@@ -237,6 +237,25 @@ class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
         return text
 
 
+def add_node_hardware_flags(parser: argparse.ArgumentParser) -> None:
+    """``--hardware`` and ``--node-sleep``, shared by ``mission`` and ``energy``."""
+    from uwbloc.hardware.profiles import HARDWARE_PROFILES
+
+    parser.add_argument(
+        "--hardware",
+        choices=tuple(HARDWARE_PROFILES),
+        default="fwf",
+        help="node power and timing: the paper's powers (fitted to Table 3 and Fig. 10) "
+        "or the DW1000/STM32L433 datasheets",
+    )
+    parser.add_argument(
+        "--node-sleep",
+        action="store_true",
+        help="protocol variant: the node returns to wake-up-radio listening between way-points "
+        "(default: the paper's WAITING state)",
+    )
+
+
 def add_output_flags(parser: argparse.ArgumentParser, *, json_help: str | None = None) -> None:
     """Add ``--json`` and ``-q/--quiet`` (no progress display; results and 'wrote ...' stay)."""
     parser.add_argument(

@@ -5,8 +5,13 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from uwbloc.cli._common import add_output_flags, int_in, number_in, print_json
-from uwbloc.hardware.profiles import HARDWARE_PROFILES
+from uwbloc.cli._common import (
+    add_node_hardware_flags,
+    add_output_flags,
+    int_in,
+    number_in,
+    print_json,
+)
 from uwbloc.simulation.energy_session import simulate_session
 
 #: Limits of the flags (FWF uses 3-13 way-points, 100-1000 B and one hour of listening).
@@ -168,18 +173,7 @@ def register(sub: Any) -> None:
         help="listen with a UWB receiver on this duty cycle instead of the WUR (e.g. 0.01); "
         "needs --listen-s > 0",
     )
-    p.add_argument(
-        "--hardware",
-        choices=tuple(HARDWARE_PROFILES),
-        default="fwf",
-        help="node power and timing: the paper's powers (fitted to Table 3 and Fig. 10) "
-        "or the DW1000/STM32L433 datasheets",
-    )
-    p.add_argument(
-        "--node-sleep",
-        action="store_true",
-        help="protocol variant: wake-up-radio listening between way-points instead of WAITING",
-    )
+    add_node_hardware_flags(p)
     p.add_argument(
         "--battery-j",
         type=number_in(0.0, 1e6, low_open=True),

@@ -8,6 +8,7 @@ from typing import Any
 
 from uwbloc.cli._common import (
     Area,
+    add_node_hardware_flags,
     add_origin_flag,
     add_output_flags,
     folder,
@@ -23,7 +24,6 @@ from uwbloc.cli._common import (
 from uwbloc.cli._progress import ProgressBar
 from uwbloc.hardware.drone import BEBOP2_ENDURANCE_S
 from uwbloc.hardware.duty_cycle import ETSI_G3_DUTY_CYCLE
-from uwbloc.hardware.profiles import HARDWARE_PROFILES
 from uwbloc.hardware.wakeup_radio import ANTENNA_PATTERNS, WakeUpLink
 from uwbloc.io.atomic import atomic_write_bytes, prepare_output_dir, write_csv_rows
 from uwbloc.io.fwf_log import mission_fwf_logs, write_fwf_log
@@ -253,19 +253,7 @@ def register(sub: Any) -> None:
         default=3,
         help="service attempts per node (first try, revisits) before it is given up on",
     )
-    p.add_argument(
-        "--hardware",
-        choices=tuple(HARDWARE_PROFILES),
-        default="fwf",
-        help="node power and timing: the paper's powers (fitted to Table 3 and Fig. 10) "
-        "or the DW1000/STM32L433 datasheets",
-    )
-    p.add_argument(
-        "--node-sleep",
-        action="store_true",
-        help="protocol variant: the node returns to wake-up-radio listening between way-points "
-        "(default: the paper's WAITING state)",
-    )
+    add_node_hardware_flags(p)
     p.add_argument(
         "--duty-cycle-limit",
         type=number_in(0.0, 1.0, low_open=True),

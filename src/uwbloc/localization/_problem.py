@@ -317,15 +317,21 @@ def prepare(
     batch_shape = ranges.shape[:-1]
     sigma = None
     if sigma_m is not None:
-        sigma = _broadcast(sigma_m, "sigma_m", ranges.shape).reshape(-1, n)
+        sigma = broadcast_named(sigma_m, "sigma_m", ranges.shape, against="`ranges_m`").reshape(
+            -1, n
+        )
     anchor_sigma = None
     if anchor_sigma_m is not None:
         anchor_sigma = as_float_array(anchor_sigma_m, "anchor_sigma_m")
         if anchor_sigma.ndim >= 1 and anchor_sigma.shape[-1] == 2:
-            anchor_sigma = _broadcast(anchor_sigma, "anchor_sigma_m", anchors.shape)
+            anchor_sigma = broadcast_named(
+                anchor_sigma, "anchor_sigma_m", anchors.shape, against="`ranges_m` or `anchors_m`"
+            )
             anchor_sigma = anchor_sigma.reshape(-1, n, 2)
         else:
-            anchor_sigma = _broadcast(anchor_sigma, "anchor_sigma_m", ranges.shape)
+            anchor_sigma = broadcast_named(
+                anchor_sigma, "anchor_sigma_m", ranges.shape, against="`ranges_m` or `anchors_m`"
+            )
             anchor_sigma = anchor_sigma.reshape(-1, n)
     a = anchors.reshape(-1, n, 2)
     r = ranges.reshape(-1, n)
@@ -338,14 +344,18 @@ def prepare(
     return Batch(a, r, sigma, batch_shape, float(default_sigma_m), anchor_sigma)
 
 
-def _broadcast(value: ArrayLike, name: str, shape: tuple[int, ...]) -> FloatArray:
+def broadcast_named(
+    value: ArrayLike, name: str, shape: tuple[int, ...], *, against: str = ""
+) -> FloatArray:
+    """``value`` as a float array broadcast to ``shape``, or a ``ValueError`` naming ``name``
+    (and ``against``, what ``shape`` is the shape of)."""
     array = as_float_array(value, name)
     try:
         return np.broadcast_to(array, shape)
     except ValueError:
         raise ValueError(
             f"`{name}` with shape {array.shape} does not broadcast to {shape}"
-            + (" (`ranges_m`)" if name == "sigma_m" else " (`ranges_m` or `anchors_m`)")
+            + (f" ({against})" if against else "")
         ) from None
 
 

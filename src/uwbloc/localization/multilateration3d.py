@@ -53,6 +53,7 @@ from uwbloc.localization._problem import (
     InvalidPolicy,
     _raise_bad_shared_sigma,
     _raise_first_problem,
+    broadcast_named,
     column_mean,
     not_finite,
     problem_scale,
@@ -125,10 +126,10 @@ def localize_3d(
     batch_shape = ranges.shape[:-1]
     a = anchors.reshape(-1, n, 3)
     r = ranges.reshape(-1, n)
-    sigma = None if sigma_m is None else _broadcast(sigma_m, "sigma_m", ranges.shape)
+    sigma = None if sigma_m is None else broadcast_named(sigma_m, "sigma_m", ranges.shape)
     height = None
     if node_height_m is not None:
-        height = _broadcast(node_height_m, "node_height_m", batch_shape).reshape(-1)
+        height = broadcast_named(node_height_m, "node_height_m", batch_shape).reshape(-1)
     k = 3 if height is None else 2
     x0 = None if x0_m is None else _prepare_x0(x0_m, batch_shape, k)
     if invalid == "raise" or (invalid == "auto" and not batch_shape):
@@ -218,16 +219,6 @@ def _anchor_variance(value: ArrayLike, shape: tuple[int, ...], *, single: bool) 
             raise ValueError("`anchor_sigma_m` must be finite and >= 0")
         full = np.where(np.any(bad, axis=(-2, -1), keepdims=True), np.nan, full)
     return np.square(full)
-
-
-def _broadcast(value: ArrayLike, name: str, shape: tuple[int, ...]) -> FloatArray:
-    array = as_float_array(value, name)
-    try:
-        return np.broadcast_to(array, shape)
-    except ValueError:
-        raise ValueError(
-            f"`{name}` with shape {array.shape} does not broadcast to {shape}"
-        ) from None
 
 
 def _prepare_x0(x0_m: ArrayLike, batch_shape: tuple[int, ...], k: int) -> FloatArray:

@@ -39,11 +39,11 @@ from uwbloc.localization._kernels.newton import (
     _HXX,
     _HXY,
     _HYY,
-    _MIN_DISTANCE_M,
     _STATE_ROWS,
     _X,
     _Y,
     rowsum,
+    unit_offsets,
 )
 
 LOSSES = ("linear", "huber", "soft_l1", "cauchy")
@@ -140,12 +140,7 @@ class Model:
         out = np.empty((_STATE_ROWS, x.shape[0]))
         out[_X] = x
         out[_Y] = y
-        dx = x - ax
-        dy = y - ay
-        d = np.sqrt(dx * dx + dy * dy)
-        inv = 1.0 / np.maximum(d, _MIN_DISTANCE_M)
-        ux = dx * inv
-        uy = dy * inv
+        d, inv, ux, uy = unit_offsets(ax, ay, x, y)
         e = d - r
         if self.bias:
             e = e + self.bias_at(d, r, w)

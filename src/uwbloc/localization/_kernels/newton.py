@@ -69,6 +69,19 @@ DEFAULT_TOL_RTOL = 1e-8
 TOL_FLOOR_RTOL = 1e-13
 
 
+def unit_offsets(
+    ax: FloatArray, ay: FloatArray, x: FloatArray, y: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Distances ``d`` (N, m) from the way-points to (x, y), ``1 / d`` (floored at
+    ``_MIN_DISTANCE_M``, so a way-point at (x, y) stays finite) and the unit vectors
+    ``(ux, uy)`` along them."""
+    dx = x - ax
+    dy = y - ay
+    d = np.sqrt(dx * dx + dy * dy)
+    inv = 1.0 / np.maximum(d, _MIN_DISTANCE_M)
+    return d, inv, dx * inv, dy * inv
+
+
 def rowsum(values: FloatArray) -> FloatArray:
     """Sum over the way-point axis 0 of an (N, m) array.
 
@@ -120,12 +133,7 @@ def _evaluate(
     out = np.empty((_STATE_ROWS, x.shape[0]))
     out[_X] = x
     out[_Y] = y
-    dx = x - ax
-    dy = y - ay
-    d = np.sqrt(dx * dx + dy * dy)
-    inv = 1.0 / np.maximum(d, _MIN_DISTANCE_M)
-    ux = dx * inv
-    uy = dy * inv
+    d, inv, ux, uy = unit_offsets(ax, ay, x, y)
     res = d - r
     q = res * inv
     if w is not None:
