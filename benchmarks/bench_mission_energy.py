@@ -3,13 +3,14 @@
 * Default scenario (``uwbloc mission``: 40 x 40 m, 5 nodes, seed 2022), ``--hardware fwf``, no
   loss: mean node energy (goal <= 31 mJ, FWF Fig. 10 for 3 way-points) and mean error (goal
   <= 0.6 m, the paper's field figure); the same over seeds 1..N, since five nodes of one seed
-  are a small sample (the GPS drift alone gives ~0.53 m mean error).
+  are a small sample (a GPS offset shared by a fix's way-points alone gives 0.53 m on average;
+  ``bench_mission_gps.py``).
 * ``--alpha-sum 45`` against 30 on the same seeds: every found node guaranteed and achieving 45,
   mean error not above the 30 deg run's.
 * The datasheet profile and the node-sleep protocol variant on the same seeds.
 * ``uwbloc energy`` still reproduces Table 3 (within 1 mJ) and Fig. 10's extremes (0.5 mJ).
 
-Run: ``python benchmarks/bench_mission_energy.py [--seeds 20]``.
+Run: ``python benchmarks/bench_mission_energy.py [--seeds 200]``.
 """
 
 from __future__ import annotations
@@ -51,7 +52,7 @@ def summary(flags: list[str], seeds: range, requested: float) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--seeds", type=int, default=20)
+    parser.add_argument("--seeds", type=int, default=200)
     args = parser.parse_args()
     seeds = range(1, args.seeds + 1)
     default = check_nodes(mission_json(), 30.0)

@@ -1,5 +1,6 @@
 """The `uwbloc` command line."""
 
+import csv
 import json
 import subprocess
 import sys
@@ -156,6 +157,13 @@ def test_mission_text_and_files(tmp_path, capsys):
     assert "found" in text and "energy mJ" in text
     for name in ("mission_nodes.csv", "mission_path.csv", "mission_map.png"):
         assert (tmp_path / name).is_file()
+    rows = list(csv.DictReader((tmp_path / "mission_nodes.csv").open()))
+    assert len(rows) == 3
+    for row in rows:
+        if row["found"] == "True":
+            assert float(row["uncertainty_95_m"]) > 0
+        else:
+            assert row["uncertainty_95_m"] == ""
 
 
 def test_energy_json(capsys):

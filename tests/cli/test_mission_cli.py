@@ -93,6 +93,8 @@ def test_mission_text_reports_attempts_and_duty_cycle(capsys):
     ("argv", "flag"),
     [
         (["mission", "--alpha-sum", "60"], "--alpha-sum"),
+        (["mission", "--gps-rmse", "-0.1"], "--gps-rmse"),
+        (["mission", "--gps-rmse", "51"], "--gps-rmse"),
         (["mission", "--max-attempts", "0"], "--max-attempts"),
         (["mission", "--endurance", "0"], "--endurance"),
         (["mission", "--duty-cycle-limit", "0"], "--duty-cycle-limit"),
@@ -123,8 +125,26 @@ def test_mission_table_header_says_what_and_in_which_unit(capsys):
     assert main(["mission", "--nodes", "2"]) == 0
     lines = capsys.readouterr().out.splitlines()
     header = lines[1]
-    assert "error m alpha deg ranges tries  energy mJ" in header
+    assert "error m  95% m alpha deg ranges tries  energy mJ" in header
     for row in lines[2:4]:
-        for word in ("alpha deg", "ranges"):
+        for word in ("error m", "95% m", "alpha deg", "ranges"):
             end = header.index(word) + len(word)
             assert row[end - 1] != " " and row[end] == " "
+
+
+def test_gps_rmse_sets_the_drones_gps_and_its_reported_radius(capsys):
+    """`--gps-rmse 0.02` (RTK GNSS) against the paper's 0.6 m: the shared GPS offset dominates
+    the error (benchmarks/bench_mission_gps.py), so both the error and the drone's own 95 %
+    radius shrink; every found node carries the radius and its covariance."""
+    runs = {}
+    for rmse in ("0.6", "0.02"):
+        out = _json(capsys, "mission", "--gps-rmse", rmse, "--seed", "7")
+        found = [n for n in out["nodes"] if n["found"]]
+        assert found and all(n["uncertainty_95_m"] > 0 for n in found)
+        assert all(np.shape(n["covariance_m2"]) == (2, 2) for n in found)
+        runs[rmse] = (
+            np.mean([n["error_m"] for n in found]),
+            np.mean([n["uncertainty_95_m"] for n in found]),
+        )
+    assert runs["0.02"][0] < runs["0.6"][0]
+    assert runs["0.02"][1] < runs["0.6"][1] - 0.3

@@ -132,7 +132,11 @@ def test_mission_geojson_has_every_node_in_lon_lat_order(tmp_path):
             GEOJSON_RESOLUTION_M
         )
         assert 6.5 < lon < 6.7 and 46.4 < lat < 46.6  # longitude first
-    assert len(features_by_role(doc, "estimate")) == report.nodes_found
+    estimates = features_by_role(doc, "estimate")
+    assert len(estimates) == report.nodes_found
+    found = {n.id: n for n in report.nodes if n.found}
+    for f in estimates:
+        assert f["properties"]["uncertainty_95_m"] == found[f["properties"]["id"]].uncertainty_95_m
     assert len(features_by_role(doc, "path")) == 1
 
 

@@ -41,6 +41,8 @@ from uwbloc.simulation.mission import (
 
 #: The most nodes ``--nodes`` accepts (the mission benchmark runs 100 in ~2 s).
 MAX_NODES = 10_000
+#: Largest ``--gps-rmse``: beyond it no fix would pass the gates of a field this size anyway.
+MAX_GPS_RMSE_M = 50.0
 #: The most data ``--data-bytes`` gives each node: 10 MB (FWF's nodes hold kilobytes; each MB
 #: costs the simulation about 1000 events per node).
 MAX_DATA_BYTES = 10_000_000
@@ -55,6 +57,7 @@ NODE_COLUMNS = (
     "est_x_m",
     "est_y_m",
     "error_m",
+    "uncertainty_95_m",
     "alpha_sum_deg",
     "n_ranging_exchanges",
     "energy_mj",
@@ -83,6 +86,7 @@ def _node_row(n: NodeReport) -> dict[str, Any]:
         "est_x_m": est[0],
         "est_y_m": est[1],
         "error_m": n.error_m,
+        "uncertainty_95_m": n.uncertainty_95_m,
         "alpha_sum_deg": n.alpha_sum_deg,
         "n_ranging_exchanges": n.n_ranging_exchanges,
         "energy_mj": f"{n.energy_mj:.3f}",
@@ -132,6 +136,7 @@ def _config(args: argparse.Namespace) -> MissionConfig:
         max_attempts=args.max_attempts,
         duty_cycle_limit=args.duty_cycle_limit,
         endurance_s=args.endurance,
+        gps_rmse_m=args.gps_rmse,
         gps_tau_s=args.gps_tau,
         wur=WakeUpLink(shadowing_sigma_db=args.shadowing_db, antenna_pattern=args.antenna),
         faults=FaultConfig(
@@ -169,16 +174,18 @@ def run(args: argparse.Namespace) -> int:
     )
     width = max([30, *(len(n.status) for n in report.nodes)])
     header = (
-        f"{'id':>3} {'status':<{width}} {'error m':>8} {'alpha deg':>9} {'ranges':>6} "
+        f"{'id':>3} {'status':<{width}} {'error m':>8} {'95% m':>6} {'alpha deg':>9} {'ranges':>6} "
         f"{'tries':>5} {'energy mJ':>10} {'data B':>9}"
     )
     print(header)
     for n in report.nodes:
         err = "-" if n.error_m is None else f"{n.error_m:.2f}"
+        radius = "-" if n.uncertainty_95_m is None else f"{n.uncertainty_95_m:.2f}"
         alpha = "-" if n.alpha_sum_deg is None else f"{n.alpha_sum_deg:.0f}"
         data = f"{n.data_delivered_bytes}/{n.data_collected_bytes}"
         print(
-            f"{n.id:>3} {n.status:<{width}} {err:>8} {alpha:>9} {n.n_ranging_exchanges:>6} "
+            f"{n.id:>3} {n.status:<{width}} {err:>8} {radius:>6} {alpha:>9} "
+            f"{n.n_ranging_exchanges:>6} "
             f"{n.attempts:>5} {n.energy_mj:>10.2f} {data:>9}"
         )
     errors = [n.error_m for n in report.nodes if n.error_m is not None]
@@ -215,7 +222,9 @@ def register(sub: Any) -> None:
         help="simulate a closed-loop find-localise-download mission",
         description="Simulate the closed-loop mission of FWF: the drone scans the field, wakes "
         "each node with its wake-up radio, flies the triangle flight policy, localises the node "
-        "and downloads its data. No flags: the paper's default scenario.",
+        "and downloads its data. No flags: the paper's default scenario. In the table, 'error m' "
+        "is against the simulated truth (evaluation only) and '95%% m' the drone's own 95 %% "
+        "error radius (its fix plus the GPS offset its way-points share).",
     )
     p.add_argument("--nodes", type=int_in(0, MAX_NODES), default=5, help="sensor nodes")
     p.add_argument("--area", type=Area(MAX_AREA_SIDE_M), default=(40.0, 40.0), help="field size")
@@ -267,6 +276,12 @@ def register(sub: Any) -> None:
         help="drone flight time [s] (Parrot Bebop 2: 1500); the drone returns home in time",
     )
     p.add_argument(
+        "--gps-rmse",
+        type=number_in(0.0, MAX_GPS_RMSE_M),
+        default=0.6,
+        help="horizontal RMSE of the drone's GPS fixes [m] (FWF Sec. 5.2: 0.6; RTK GNSS: a few cm)",
+    )
+    p.add_argument(
         "--gps-tau",
         type=nonnegative_float,
         default=60.0,
@@ -309,6 +324,7 @@ def register(sub: Any) -> None:
             "uwb_frame_loss": "--loss",
             "wur_beacon_loss": "--loss",
             "nlos_probability": "--nlos",
+            "gps_rmse_m": "--gps-rmse",
             "gps_tau_s": "--gps-tau",
             "shadowing_sigma_db": "--shadowing-db",
             "antenna_pattern": "--antenna",

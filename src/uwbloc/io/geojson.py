@@ -198,6 +198,7 @@ def mission_features(report: MissionReport, frame: EnuFrame) -> list[dict[str, A
                     role="estimate",
                     id=node.id,
                     error_m=node.error_m,
+                    uncertainty_95_m=node.uncertainty_95_m,
                     alpha_sum_deg=node.alpha_sum_deg,
                 )
             )

@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from matplotlib.patches import Circle
 
 from uwbloc._validation import as_float_array
 from uwbloc.plot._style import axes_or_new, check_has, legend_outside, plain_ticks
@@ -195,6 +196,19 @@ def plot_mission(report: MissionReport, *, ax: Any = None, title: str | None = N
         if found:
             ex, ey = n.estimated_position_m  # type: ignore[misc]
             ax.plot(ex, ey, "x", color="tab:red", ms=6, label=None if shown["est"] else "estimate")
+            radius = getattr(n, "uncertainty_95_m", None)
+            if radius is not None and np.isfinite(radius):
+                ax.add_patch(
+                    Circle(
+                        (ex, ey),
+                        radius,
+                        fill=False,
+                        ls="--",
+                        lw=0.7,
+                        color="tab:red",
+                        label=None if shown["est"] else "drone's 95 % error radius",
+                    )
+                )
             shown["est"] = True
         else:
             shown["miss"] = True

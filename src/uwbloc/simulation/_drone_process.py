@@ -52,6 +52,7 @@ class NodeLog:
     reason: str | None = None
     estimate: np.ndarray | None = None
     localize_kwargs: dict[str, Any] | None = None
+    covariance_m2: np.ndarray | None = None
     alpha_sum_deg: float | None = None
     guaranteed_alpha_sum_deg: float | None = None
     waypoints: list[tuple[float, float]] | None = None

@@ -37,7 +37,12 @@ from uwbloc.simulation._gates import (
     mirror_starts,
 )
 from uwbloc.simulation._waypoint_planner import WaypointPlan, plan_waypoints
-from uwbloc.simulation.records import fix_weights, gps_sigma_m, range_sigmas_m
+from uwbloc.simulation.records import (
+    common_gps_sigma_m,
+    fix_weights,
+    gps_sigma_m,
+    range_sigmas_m,
+)
 
 if TYPE_CHECKING:
     from uwbloc.simulation._drone_process import DroneProcess
@@ -340,15 +345,22 @@ def _accept(m: DroneProcess, node: NodeProcess, used: list[int], fix: Fix, plan_
     rec = m.records[node.id]
     cfg = m.config
     anchors, ranges = _anchors(m, used)
+    records = [m.ranging_log[k] for k in used]
     # The fix's weights as one sigma per way-point (records.fix_weights): the gates' range
     # sigmas with the way-points' GPS part (anchor_sigma_m there) folded in - the same weights.
     kwargs: dict[str, Any] = {
         "method": cfg.method,
-        **fix_weights([m.ranging_log[k] for k in used], cfg),
+        **fix_weights(records, cfg),
     }
     if cfg.method in ("newton", "lm"):
         kwargs["x0_m"] = [float(v) for v in fix.position_m]
-    estimate = np.asarray(localize(anchors, ranges, **kwargs).position_m, dtype=float)
+    final = localize(anchors, ranges, **kwargs)
+    estimate = np.asarray(final.position_m, dtype=float)
+    # The fix's own covariance (ranges and the GPS error that differs between its way-points)
+    # plus the GPS offset they share, which moves the estimate and no residual reveals.
+    rec.covariance_m2 = np.asarray(final.covariance_m2, dtype=float) + (
+        common_gps_sigma_m(records, cfg) ** 2 * np.eye(2)
+    )
     m.mark_waypoints(used)
     # Evaluation only (never fed back): the true positions the drone ranged from, and the true
     # alpha sum they give.

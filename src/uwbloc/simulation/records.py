@@ -34,7 +34,14 @@ import numpy as np
 from uwbloc.simulation._gates import ground_range_sigma_m, relative_gps_sigma_m
 from uwbloc.simulation.config import MissionConfig
 
-__all__ = ["RangingPhase", "RangingRecord", "fix_weights", "gps_sigma_m", "range_sigmas_m"]
+__all__ = [
+    "RangingPhase",
+    "RangingRecord",
+    "common_gps_sigma_m",
+    "fix_weights",
+    "gps_sigma_m",
+    "range_sigmas_m",
+]
 
 #: Why the range was taken: a scan contact, on the approach along the scan line, at a triangle
 #: vertex B or C, at an extra way-point (a lost vertex or a failed sanity gate), or on a revisit.
@@ -135,3 +142,14 @@ def gps_sigma_m(records: Sequence[RangingRecord], config: MissionConfig) -> floa
     times = [r.time_s for r in records]
     span = max(times) - min(times) if times else 0.0
     return relative_gps_sigma_m(config.gps_rmse_m / np.sqrt(2.0), config.gps_tau_s, span)
+
+
+def common_gps_sigma_m(records: Sequence[RangingRecord], config: MissionConfig) -> float:
+    """The GPS error the records share, per axis: what their residuals cannot see.
+
+    The stationary per-axis sigma less the differing part the fix already weights
+    (:func:`gps_sigma_m`), in variance: ``sqrt(max(sigma^2 - sigma_rel^2, 0))``. White GPS
+    (``tau = 0``) shares nothing; fixes taken close together in time share almost all of it.
+    """
+    sigma = config.gps_rmse_m / np.sqrt(2.0)
+    return float(np.sqrt(max(sigma**2 - gps_sigma_m(records, config) ** 2, 0.0)))

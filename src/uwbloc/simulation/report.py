@@ -5,10 +5,20 @@ A node's ``status`` is ``"delivered"``, ``"localised, data not delivered: <reaso
 ``"event_limit"``, ``"ranging failed"``, ``"fix rejected: <gate>"``, ``"download failed"``,
 ``"no response in N scan pass(es)"``, ``"no response on revisit"``) and ``attempts`` how often it
 was tried.
+
+Uncertainty. A found node carries ``covariance_m2``, the drone's own error estimate (never the
+truth): its fix's covariance (the ranges' sigmas and the GPS error that differs between the
+way-points) plus the GPS offset the way-points share (:func:`~uwbloc.simulation.records.
+common_gps_sigma_m`), which moves the estimate without showing in any residual. Its
+``uncertainty_95_m`` is the semi-major axis of the 95 % ellipse, ``sqrt(5.991 lambda_max)``:
+the node lies within that distance of the estimate with at least 95 % probability if the
+error model holds (over 200 default missions the truth was inside the ellipse for 97 % of the
+nodes; ``benchmarks/bench_mission_gps.py``). It is the radius to search when coming back.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -22,6 +32,9 @@ if TYPE_CHECKING:
     from uwbloc.simulation._drone_process import DroneProcess
 
 __all__ = ["MissionReport", "NodeReport", "build_report"]
+
+#: Chi-square quantile of 2 degrees of freedom at 95 %: ``-2 ln 0.05``.
+CHI2_2DOF_95 = -2.0 * math.log(0.05)
 
 
 @dataclass
@@ -55,6 +68,11 @@ class NodeReport:
     #: Keyword arguments of the ``localize`` call that gave ``estimated_position_m`` from this
     #: node's way-point records (see :mod:`uwbloc.simulation.records`); None when not found.
     localize_kwargs: dict[str, Any] | None = None
+    #: The drone's covariance of ``estimated_position_m`` [m^2], shared GPS offset included
+    #: (module docstring); None when not found.
+    covariance_m2: list[list[float]] | None = None
+    #: Semi-major axis of the 95 % ellipse of ``covariance_m2`` [m]; None when not found.
+    uncertainty_95_m: float | None = None
 
     def as_dict(self) -> dict[str, Any]:
         return dict(self.__dict__)
@@ -139,6 +157,16 @@ class MissionReport:
         }
 
 
+def _uncertainty(covariance_m2: np.ndarray | None) -> dict[str, Any]:
+    if covariance_m2 is None or not np.all(np.isfinite(covariance_m2)):
+        return {"covariance_m2": None, "uncertainty_95_m": None}
+    largest = float(np.linalg.eigvalsh(covariance_m2)[-1])
+    return {
+        "covariance_m2": np.asarray(covariance_m2, dtype=float).tolist(),
+        "uncertainty_95_m": float(np.sqrt(CHI2_2DOF_95 * max(largest, 0.0))),
+    }
+
+
 def build_report(mission: DroneProcess, events: int, wall_s: float) -> MissionReport:
     """Every node's report, found or not, and the mission totals."""
     reports = []
@@ -187,6 +215,7 @@ def build_report(mission: DroneProcess, events: int, wall_s: float) -> MissionRe
                 attempts=rec.attempts,
                 reason=rec.reason,
                 localize_kwargs=rec.localize_kwargs,
+                **_uncertainty(rec.covariance_m2 if estimate is not None else None),
             )
         )
     found = sum(r.found for r in reports)
