@@ -13,6 +13,7 @@ library's ``run_mission``, the same code), with:
   axis (0.6 m horizontal RMSE -> 0.424 m) its mean length is ``sigma sqrt(pi / 2)`` = 0.532 m;
 * the same missions without GPS error (UWB and barometer only), without range and barometer
   error (GPS only), with white GPS (``--gps-tau 0``) and with RTK-grade GPS (``--gps-rmse 0.02``);
+* under faults: 30 % bursty loss, 10 % and 30 % NLOS ranges (not in the drone's error model);
 * for each, the share of found nodes whose truth lies inside the drone's own 95 % ellipse
   (``covariance_m2``; ``uncertainty_95_m`` is its semi-major axis) and the mean node energy.
 
@@ -28,7 +29,7 @@ import time
 import numpy as np
 from bench_mission_faults import mission_json
 
-from uwbloc.simulation import MissionConfig, run_mission
+from uwbloc.simulation import FaultConfig, MissionConfig, run_mission
 from uwbloc.simulation.report import CHI2_2DOF_95
 
 GOAL_M = 0.6
@@ -38,6 +39,11 @@ ROWS = {
     "white GPS (--gps-tau 0)": {"gps_tau_s": 0.0},
     "RTK GPS (--gps-rmse 0.02)": {"gps_rmse_m": 0.02},
     "no GPS error (UWB + baro only)": {"gps_rmse_m": 0.0},
+    "loss 0.3, bursty": {
+        "faults": FaultConfig(wur_beacon_loss=0.3, uwb_frame_loss=0.3, bursty=True)
+    },
+    "NLOS 10 % (+0.5 m)": {"faults": FaultConfig(nlos_probability=0.1)},
+    "NLOS 30 % (+0.5 m)": {"faults": FaultConfig(nlos_probability=0.3)},
     "GPS error only": {
         "range_sigma_m": 0.0,
         "clock_offset_ppm": 0.0,
