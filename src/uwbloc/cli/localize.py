@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy import stats
+from scipy.special import chdtri
 
 from uwbloc.cli._common import add_output_flags, number_in, print_json
 from uwbloc.io.geodetic import EnuFrame
@@ -203,7 +203,7 @@ def _misfit_warning(
     if dof < 1:
         return ""
     chi2 = float(result.cost) / (1.0 if weighted else DEFAULT_RANGE_SIGMA_M**2)
-    limit = float(stats.chi2.ppf(1.0 - MISFIT_ALPHA, dof))
+    limit = float(chdtri(dof, MISFIT_ALPHA))  # chi2.isf
     if chi2 <= limit:
         return ""
     return (

@@ -39,7 +39,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.stats import chi2
+from scipy.special import chdtri
 
 from uwbloc.localization.multilateration import localize
 from uwbloc.localization.result import FAILURE_FLAGS
@@ -228,7 +228,7 @@ class Fix:
 
 
 def _threshold(n: int) -> float:
-    return float(chi2.ppf(RESIDUAL_QUANTILE, max(n - 2, 1)))
+    return float(chdtri(max(n - 2, 1), 1.0 - RESIDUAL_QUANTILE))  # chi2.ppf
 
 
 def evaluate_fix(

@@ -12,7 +12,7 @@ problem is solved again with the default method's full search. Rejected ranges g
 from __future__ import annotations
 
 import numpy as np
-from scipy.stats import chi2 as _chi2
+from scipy.special import chdtri
 
 from uwbloc._validation import FloatArray
 from uwbloc.localization._kernels import multistart as _multistart
@@ -29,9 +29,12 @@ _MAX_LEVERAGE = 1.0 - 1e-9
 
 
 def thresholds(n_max: int) -> FloatArray:
-    """``chi2.isf(OUTLIER_ALPHA, dof)`` for dof = 0..n_max (inf for 0: nothing to test)."""
+    """``chi2.isf(OUTLIER_ALPHA, dof)`` for dof = 0..n_max (inf for 0: nothing to test).
+
+    ``scipy.special.chdtri`` is that quantile; importing ``scipy.stats`` would cost 0.7 s.
+    """
     dof = np.arange(n_max + 1)
-    return np.where(dof > 0, _chi2.isf(OUTLIER_ALPHA, np.maximum(dof, 1)), np.inf)
+    return np.where(dof > 0, chdtri(np.maximum(dof, 1), OUTLIER_ALPHA), np.inf)
 
 
 def _residuals(

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import least_squares
-from scipy.stats import chi2
+from scipy.special import chdtri
 
 from uwbloc._validation import FloatArray
 from uwbloc.localization._kernels.newton import SAME_BASIN_RTOL, TIE_RTOL
@@ -174,7 +174,7 @@ def solve(
 
 def poor_fit_chi2(dof: int) -> float:
     """Chi-square of a fit so poor (p-value ``POOR_FIT_P``) that another basin may fit better."""
-    return float(chi2.isf(POOR_FIT_P, max(dof, 1)))
+    return float(chdtri(max(dof, 1), POOR_FIT_P))  # chi2.isf
 
 
 def _mirror_refine(
