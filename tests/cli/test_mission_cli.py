@@ -67,6 +67,10 @@ def test_mission_issue15_flags(capsys):
         "2",
         "--antenna",
         "dipole",
+        "--altitude",
+        "5",
+        "--spacing",
+        "10",
         "--nlos",
         "0.1",
         "--loss",
@@ -94,6 +98,9 @@ def test_mission_text_reports_attempts_and_duty_cycle(capsys):
     [
         (["mission", "--alpha-sum", "60"], "--alpha-sum"),
         (["mission", "--gps-rmse", "-0.1"], "--gps-rmse"),
+        (["mission", "--antenna", "dipole"], "fly lower"),
+        (["mission", "--shadowing-db", "31"], "--shadowing-db"),
+        (["mission", "--duty-cycle-limit", "0.0001"], "--duty-cycle-limit` 0.0001 leaves 0.006 s"),
         (["mission", "--gps-rmse", "51"], "--gps-rmse"),
         (["mission", "--max-attempts", "0"], "--max-attempts"),
         (["mission", "--endurance", "0"], "--endurance"),
@@ -125,11 +132,11 @@ def test_mission_table_header_says_what_and_in_which_unit(capsys):
     assert main(["mission", "--nodes", "2"]) == 0
     lines = capsys.readouterr().out.splitlines()
     header = lines[1]
-    assert "error m  95% m alpha deg ranges tries  energy mJ" in header
+    assert "error m  95% m alpha deg ranges ok/tried tries  energy mJ  data got/all B" in header
     for row in lines[2:4]:
-        for word in ("error m", "95% m", "alpha deg", "ranges"):
+        for word in ("error m", "95% m", "alpha deg", "ranges ok/tried", "data got/all B"):
             end = header.index(word) + len(word)
-            assert row[end - 1] != " " and row[end] == " "
+            assert row[end - 1] != " " and row[end : end + 1] in (" ", "")
 
 
 def test_gps_rmse_sets_the_drones_gps_and_its_reported_radius(capsys):
@@ -148,3 +155,18 @@ def test_gps_rmse_sets_the_drones_gps_and_its_reported_radius(capsys):
         )
     assert runs["0.02"][0] < runs["0.6"][0]
     assert runs["0.02"][1] < runs["0.6"][1] - 0.3
+
+
+def test_a_southern_western_origin_works_as_typed(tmp_path, capsys):
+    """`--origin -33.9,151.2` read as an unknown flag ("expected one argument")."""
+    assert main(["mission", "--nodes", "1", "--origin", "-33.9,-70.6", "--out", str(tmp_path)]) == 0
+    doc = json.loads((tmp_path / "mission.geojson").read_text())
+    lon, lat = doc["features"][0]["geometry"]["coordinates"][0][0]
+    assert lat == pytest.approx(-33.9) and lon == pytest.approx(-70.6)
+
+
+def test_text_summary_counts_deliveries_and_shows_small_duty_cycles(capsys):
+    assert main(["mission", "--nodes", "2", "--duty-cycle-limit", "0.002"]) == 0
+    text = capsys.readouterr().out
+    assert "2 delivered; mean energy per node" in text
+    assert "(limit 0.2 %)" in text and "busiest 60 s 0 %" not in text

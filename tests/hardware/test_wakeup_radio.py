@@ -1,5 +1,7 @@
 """CC1200 -> WUR link budget (FWF Sec. 4.1)."""
 
+import math
+
 import pytest
 
 from uwbloc.hardware.wakeup_radio import WakeUpLink, free_space_path_loss_db
@@ -50,3 +52,18 @@ def test_dipole_pattern_has_a_null_overhead():
         WakeUpLink(antenna_pattern="yagi")
     with pytest.raises(ValueError, match="`shadowing_sigma_db`"):
         WakeUpLink(shadowing_sigma_db=-1.0)
+
+
+def test_ground_reach_isotropic_is_the_range_circle_and_dipole_a_ring():
+    iso = WakeUpLink()
+    assert iso.ground_reach_m(15.0) == (0.0, pytest.approx(math.sqrt(35.0**2 - 15.0**2)))
+    dipole = WakeUpLink(antenna_pattern="dipole")
+    inner, outer = dipole.ground_reach_m(5.0)
+    assert 0.0 < inner < outer < iso.ground_reach_m(5.0)[1]
+    for ground in (inner + 0.1, 0.5 * (inner + outer), outer - 0.1):
+        elevation = math.atan2(5.0, ground)
+        assert dipole.reaches(math.hypot(ground, 5.0), elevation)
+    assert not dipole.reaches(math.hypot(inner - 0.5, 5.0), math.atan2(5.0, inner - 0.5))
+    # At the paper's 15 m no ground distance reaches through the dipoles' pattern.
+    assert dipole.ground_reach_m(15.0) is None
+    assert iso.ground_reach_m(35.0) is None

@@ -106,3 +106,7 @@ def test_a_flat_battery_is_reported():
     assert session.ranges_received < 1000 and session.data_delivered_bytes == 0
     assert session.node_energy_mj < 2000.0
     assert not simulate_session(3, 100).battery_depleted
+
+
+def test_an_empty_node_list_is_zero_nodes():
+    assert MissionConfig(node_positions_m=[]).node_count() == 0

@@ -126,3 +126,23 @@ def test_planner_places_one_way_point_that_meets_the_sum_and_tells_mirrors_apart
         )
         is None
     )
+
+
+def test_bunched_way_points_fail_the_precision_gate():
+    """A 1 m triangle ~15 m from the node: whatever alpha sum was asked for, a fix whose own 95 %
+    radius exceeds ``max_radius_m`` is not accepted (a 1 deg request let such fixes through)."""
+    anchors = [[0.0, 0.0], [1.0, 0.0], [0.5, 0.87]]
+    fix = _fix(
+        anchors, _ranges(anchors, noise=SIGMA), alpha_sum_rad=np.radians(1.0), max_radius_m=3.0
+    )
+    assert fix.reason == "precision"
+    good = [[0.0, 0.0], [15.0, 0.0], [7.5, 13.0]]
+    assert _fix(good, _ranges(good, noise=SIGMA), max_radius_m=3.0).accepted
+
+
+def test_a_closed_form_method_that_agrees_with_the_gated_fix_is_accepted():
+    anchors = [[0.0, 0.0], [15.0, 0.0], [7.5, 13.0], [0.0, 15.0]]
+    ranges = _ranges(anchors, noise=SIGMA)
+    for method in ("rbmml", "two-circle", "srls"):
+        fix = _fix(anchors, ranges, method=method, max_radius_m=3.0)
+        assert fix.accepted, (method, fix.reason)

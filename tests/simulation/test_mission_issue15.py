@@ -8,6 +8,7 @@ from hypothesis import strategies as st
 
 from uwbloc.hardware.node_energy import NodeState
 from uwbloc.hardware.node_protocol import TRANSITIONS, TRANSITIONS_NODE_SLEEP
+from uwbloc.hardware.wakeup_radio import WakeUpLink
 from uwbloc.simulation.mission import FaultConfig, MissionConfig, run_mission
 
 #: A found node farther off than this is a wrong fix (issue 15).
@@ -17,7 +18,9 @@ MAX_ERROR_M = 3.0
 def _conserved(report):
     for node in report.nodes:
         assert not node.data_lost
-        assert node.data_delivered_bytes + node.data_held_bytes >= node.data_collected_bytes
+        # Delivered (on the drone) and held (only on the node) add up, nothing counted twice.
+        assert node.data_delivered_bytes + node.data_held_bytes == node.data_collected_bytes
+        assert 0 <= node.data_unconfirmed_bytes <= node.data_delivered_bytes
 
 
 def _guarantees_hold(report, requested_deg):
@@ -135,3 +138,83 @@ def test_node_sleep_variant_and_datasheet_profile():
     assert all("waiting" in n.energy_by_state_mj for n in sheet.nodes)
     _conserved(sleepy)
     _conserved(sheet)
+
+
+@pytest.mark.parametrize(
+    "config",
+    [
+        # The triangle's edge for a 1 deg alpha sum is ~0.3 m: the way-points bunch together and a
+        # fix 25 m off passed every gate (adversarial review, seed 3); the precision gate now
+        # rejects it and the drone flies the way-points the consistency cloud asks for.
+        MissionConfig(alpha_sum_deg=1.0),
+        MissionConfig(alpha_sum_deg=0.001),
+        # Closed-form methods: the gates checked a Newton fix, the report gave the method's own
+        # answer (13 m off with two-circle, 12 m with RB-MML); now that answer must agree.
+        MissionConfig(
+            method="two-circle", faults=FaultConfig(uwb_frame_loss=0.2, wur_beacon_loss=0.2)
+        ),
+        MissionConfig(method="rbmml"),
+        MissionConfig(method="paper"),
+    ],
+    ids=["alpha-1", "alpha-0.001", "two-circle-loss", "rbmml", "paper"],
+)
+def test_no_wrong_fix_with_tiny_alpha_sums_or_closed_form_methods(config):
+    for seed in range(16):
+        report = run_mission(config, rng=seed)
+        _guarantees_hold(report, config.alpha_sum_deg)
+        _conserved(report)
+        for node in report.nodes:
+            if node.found:
+                assert node.uncertainty_95_m is not None
+            else:
+                assert node.reason and node.reason.startswith("fix rejected")
+
+
+def test_duty_cycle_waits_count_against_the_endurance():
+    """A tight duty-cycle limit made the drone hover for its budget past its endurance (1697 s
+    of 1500, no ended_reason); waiting now burns flight time like flying."""
+    config = MissionConfig(n_nodes=3, duty_cycle_limit=0.0002)
+    report = run_mission(config, rng=4)
+    assert report.beacon_wait_s > 1000
+    assert report.duration_s <= config.endurance_s
+    assert report.ended_reason == "battery_exhausted"
+    assert all(n.found or n.reason for n in report.nodes)
+
+
+def test_a_download_that_lost_only_its_acks_reads_received_not_confirmed():
+    config = MissionConfig(
+        max_attempts=1, faults=FaultConfig(uwb_frame_loss=0.7, wur_beacon_loss=0.7)
+    )
+    report = run_mission(config, rng=3)
+    _conserved(report)
+    (node,) = [n for n in report.nodes if n.id == 1]
+    assert node.status == "localised, data received, not confirmed to the node: download failed"
+    assert node.data_delivered_bytes == node.data_unconfirmed_bytes == node.data_collected_bytes
+    assert node.data_held_bytes == 0
+
+
+def test_battery_death_is_a_flag_not_a_status_suffix():
+    config = MissionConfig(n_nodes=4, faults=FaultConfig(battery_death_probability=1.0))
+    report = run_mission(config, rng=2)
+    assert all(n.battery_died for n in report.nodes)
+    assert all("battery died" not in n.status for n in report.nodes)
+    _conserved(report)
+
+
+def test_dipoles_download_from_outside_their_null():
+    """With vertical dipoles the drone cannot wake a node from overhead: it used to localise every
+    node and then fail every download above the estimate; now it hovers just outside the null."""
+    config = MissionConfig(
+        altitude_m=5.0, scan_spacing_m=10.0, wur=WakeUpLink(antenna_pattern="dipole")
+    )
+    assert config.wur_inner_ground_m > 0
+    for seed in range(4):
+        report = run_mission(config, rng=seed)
+        _conserved(report)
+        _guarantees_hold(report, config.alpha_sum_deg)
+        assert all(n.status == "delivered" for n in report.nodes), [n.status for n in report.nodes]
+
+
+def test_an_altitude_the_dipoles_cannot_serve_is_refused():
+    with pytest.raises(ValueError, match=r"`antenna_pattern` 'dipole' wakes no node.*fly lower"):
+        MissionConfig(wur=WakeUpLink(antenna_pattern="dipole"))

@@ -341,7 +341,8 @@ def add_origin_flag(parser: argparse.ArgumentParser) -> None:
         "--origin",
         type=origin,
         default=EnuFrame(*DEFAULT_ORIGIN),
-        metavar="LAT,LON",
-        help="latitude,longitude of the field's (0, 0) corner in the map files (default "
-        f"{DEFAULT_ORIGIN[0]},{DEFAULT_ORIGIN[1]}: a placeholder in Zurich, not a real field)",
+        metavar="LAT,LON[,H]",
+        help="latitude,longitude[,ellipsoidal height in m] of the field's (0, 0) corner in the "
+        f"map files (default {DEFAULT_ORIGIN[0]},{DEFAULT_ORIGIN[1]}: a placeholder in Zurich, "
+        "not a real field); south or west: --origin -33.9,151.2 works as typed",
     )

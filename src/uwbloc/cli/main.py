@@ -100,6 +100,28 @@ _EXPECTED = (ValueError, TypeError, ImportError, OSError)
 ISSUES_URL = "https://github.com/uwbloc/uwbloc/issues"
 
 
+#: Flags whose value may start with a minus sign that argparse would take for a flag (a southern
+#: latitude, a western longitude, a node below the drone's reference).
+_SIGNED_VALUE_FLAGS = frozenset({"--origin", "--node-height"})
+_NEGATIVE_VALUE = re.compile(r"^-\.?\d")
+
+
+def _join_negative_values(tokens: list[str]) -> list[str]:
+    """``--origin -33.9,151.2`` -> ``--origin=-33.9,151.2`` (argparse refuses the first)."""
+    out: list[str] = []
+    k = 0
+    while k < len(tokens):
+        token = tokens[k]
+        nxt = tokens[k + 1] if k + 1 < len(tokens) else ""
+        if token in _SIGNED_VALUE_FLAGS and _NEGATIVE_VALUE.match(nxt):
+            out.append(f"{token}={nxt}")
+            k += 2
+            continue
+        out.append(token)
+        k += 1
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``uwbloc`` command; returns the exit status.
 
@@ -108,9 +130,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     :data:`EXIT_INTERNAL`. Set ``UWBLOC_DEBUG=1`` to see the traceback instead.
     """
     parser = build_parser()
-    _Parser.argv = list(sys.argv[1:] if argv is None else argv)
+    tokens = _join_negative_values(list(sys.argv[1:] if argv is None else argv))
+    _Parser.argv = tokens
     try:
-        args = parser.parse_args(argv)
+        args = parser.parse_args(tokens)
     except SystemExit as exc:  # --help, --version, or a bad flag (argparse printed why)
         return exc.code if isinstance(exc.code, int) else EXIT_USAGE
     if getattr(args, "func", None) is None:

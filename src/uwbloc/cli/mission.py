@@ -41,6 +41,9 @@ from uwbloc.simulation.mission import (
 
 #: The most nodes ``--nodes`` accepts (the mission benchmark runs 100 in ~2 s).
 MAX_NODES = 10_000
+#: Largest ``--shadowing-db``: measured outdoor shadowing is 4-12 dB; 30 dB already makes the
+#: 35 m link reach anywhere from 1 m to 1 km at one sigma.
+MAX_SHADOWING_DB = 30.0
 #: Largest ``--gps-rmse``: beyond it no fix would pass the gates of a field this size anyway.
 MAX_GPS_RMSE_M = 50.0
 #: The most data ``--data-bytes`` gives each node: 10 MB (FWF's nodes hold kilobytes; each MB
@@ -64,6 +67,7 @@ NODE_COLUMNS = (
     "data_collected_bytes",
     "data_delivered_bytes",
     "data_held_bytes",
+    "data_unconfirmed_bytes",
     "data_lost",
 )
 
@@ -73,6 +77,11 @@ _ENDED = {
     "battery_exhausted": "battery_exhausted (the drone's endurance ran out; see --endurance)",
     "event_limit": "event_limit (the simulated-event budget ran out)",
 }
+
+
+def _percent(share: float) -> str:
+    """A share as a percentage to three significant digits (0.0167 %, not 0.0 %)."""
+    return f"{100 * share:.3g} %"
 
 
 def _node_row(n: NodeReport) -> dict[str, Any]:
@@ -93,6 +102,7 @@ def _node_row(n: NodeReport) -> dict[str, Any]:
         "data_collected_bytes": n.data_collected_bytes,
         "data_delivered_bytes": n.data_delivered_bytes,
         "data_held_bytes": n.data_held_bytes,
+        "data_unconfirmed_bytes": n.data_unconfirmed_bytes,
         "data_lost": n.data_lost,
     }
 
@@ -172,30 +182,32 @@ def run(args: argparse.Namespace) -> int:
         f"loss {args.loss:g}, hardware {report.hardware}"
         f"{', node sleep' if config.node_sleep else ''}, seed {args.seed}"
     )
-    width = max([30, *(len(n.status) for n in report.nodes)])
+    statuses = [n.status + (" (battery died)" if n.battery_died else "") for n in report.nodes]
+    width = max([30, *(len(st) for st in statuses)])
     header = (
-        f"{'id':>3} {'status':<{width}} {'error m':>8} {'95% m':>6} {'alpha deg':>9} {'ranges':>6} "
-        f"{'tries':>5} {'energy mJ':>10} {'data B':>9}"
+        f"{'id':>3} {'status':<{width}} {'error m':>8} {'95% m':>6} {'alpha deg':>9} "
+        f"{'ranges ok/tried':>15} {'tries':>5} {'energy mJ':>10} {'data got/all B':>15}"
     )
     print(header)
-    for n in report.nodes:
+    for n, status in zip(report.nodes, statuses, strict=True):
         err = "-" if n.error_m is None else f"{n.error_m:.2f}"
         radius = "-" if n.uncertainty_95_m is None else f"{n.uncertainty_95_m:.2f}"
         alpha = "-" if n.alpha_sum_deg is None else f"{n.alpha_sum_deg:.0f}"
+        ranges = f"{n.n_completed_exchanges}/{n.n_ranging_exchanges}"
         data = f"{n.data_delivered_bytes}/{n.data_collected_bytes}"
         print(
-            f"{n.id:>3} {n.status:<{width}} {err:>8} {radius:>6} {alpha:>9} "
-            f"{n.n_ranging_exchanges:>6} "
-            f"{n.attempts:>5} {n.energy_mj:>10.2f} {data:>9}"
+            f"{n.id:>3} {status:<{width}} {err:>8} {radius:>6} {alpha:>9} {ranges:>15} "
+            f"{n.attempts:>5} {n.energy_mj:>10.2f} {data:>15}"
         )
     errors = [n.error_m for n in report.nodes if n.error_m is not None]
     accuracy = f"mean error {sum(errors) / len(errors):.2f} m" if errors else "none localised"
     total = report.totals()
     energy = sum(n.energy_mj for n in report.nodes) / max(len(report.nodes), 1)
+    delivered = sum(n.status == "delivered" for n in report.nodes)
     print(
-        f"found {total['nodes_found']}/{len(report.nodes)} nodes, {accuracy}, "
-        f"mean node energy {energy:.1f} mJ, {total['data_delivered_bytes']} B delivered, "
-        f"{total['duration_s']:.0f} s, {total['flight_distance_m']:.0f} m flown"
+        f"found {total['nodes_found']}/{len(report.nodes)} nodes, {accuracy}, {delivered} "
+        f"delivered; mean energy per node {energy:.1f} mJ, {total['data_delivered_bytes']} B "
+        f"received, {total['duration_s']:.0f} s, {total['flight_distance_m']:.0f} m flown"
         + (
             f", ended early: {_ENDED.get(report.ended_reason, report.ended_reason)}"
             if report.ended_reason
@@ -204,8 +216,8 @@ def run(args: argparse.Namespace) -> int:
     )
     print(
         f"beacons: {total['beacons']}, busiest {total['beacon_duty_cycle_window_s']:g} s "
-        f"{100 * total['beacon_duty_cycle_busiest']:.1f} % (limit "
-        f"{100 * config.duty_cycle_limit:g} %), {total['beacon_wait_s']:.1f} s waited; "
+        f"{_percent(total['beacon_duty_cycle_busiest'])} (limit "
+        f"{_percent(config.duty_cycle_limit)}), {total['beacon_wait_s']:.1f} s waited; "
         f"{total['events']} events in {total['wall_time_s']:.2f} s"
     )
     if out:
@@ -222,9 +234,13 @@ def register(sub: Any) -> None:
         help="simulate a closed-loop find-localise-download mission",
         description="Simulate the closed-loop mission of FWF: the drone scans the field, wakes "
         "each node with its wake-up radio, flies the triangle flight policy, localises the node "
-        "and downloads its data. No flags: the paper's default scenario. In the table, 'error m' "
-        "is against the simulated truth (evaluation only) and '95%% m' the drone's own 95 %% "
-        "error radius (its fix plus the GPS offset its way-points share).",
+        "and downloads its data. No flags: the paper's default scenario. In the table: 'error m' "
+        "is against the simulated truth (evaluation only); '95% m' the drone's own 95 % error "
+        "radius (its fix plus the GPS offset its way-points share); 'alpha deg' the alpha sum "
+        "the fix achieved (the bearing span of its way-points, up to 240), which is at least "
+        "the --alpha-sum the flight policy guarantees; 'ranges ok/tried' the UWB exchanges "
+        "completed and started; 'tries' the service attempts; 'data got/all B' the bytes the "
+        "drone received of those the node collected.",
     )
     p.add_argument("--nodes", type=int_in(0, MAX_NODES), default=5, help="sensor nodes")
     p.add_argument("--area", type=Area(MAX_AREA_SIDE_M), default=(40.0, 40.0), help="field size")
@@ -232,17 +248,22 @@ def register(sub: Any) -> None:
         "--altitude",
         type=positive_float,
         default=15.0,
-        help="flight height above the nodes [m] (the nodes are assumed on one plane)",
+        help="flight height above the nodes [m] (the nodes are assumed on one plane); below the "
+        "wake-up radio's 35 m range, and low enough that --spacing stays below the ground range",
     )
     p.add_argument(
-        "--spacing", type=number_in(1.0, 1000.0), default=20.0, help="scan line spacing [m]"
+        "--spacing",
+        type=number_in(1.0, 1000.0),
+        default=20.0,
+        help="scan line spacing [m]; below the wake-up radio's ground range (31.6 m at 15 m)",
     )
     p.add_argument(
         "--alpha-sum",
         type=number_in(0.0, 60.0, low_open=True, high_open=True),
         default=30.0,
-        help="required alpha sum of every accepted fix [deg] (the triangle's edge diverges at "
-        "60; FWF Fig. 13 wants > 40 for sub-metre errors)",
+        help="required alpha sum of every accepted fix [deg]; the triangle's edge diverges at 60; "
+        "30 is the largest Eq. 4 covers (FWF Fig. 13 wants > 40 for sub-metre errors, but with "
+        "the paper's GPS the error barely changes: bench_mission_gps.py)",
     )
     p.add_argument(
         "--data-bytes",
@@ -289,7 +310,7 @@ def register(sub: Any) -> None:
     )
     p.add_argument(
         "--shadowing-db",
-        type=nonnegative_float,
+        type=number_in(0.0, MAX_SHADOWING_DB),
         default=0.0,
         help="log-normal shadowing of the wake-up link, sigma [dB]",
     )

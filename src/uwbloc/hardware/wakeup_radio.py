@@ -162,3 +162,23 @@ class WakeUpLink:
         """Slant range where the mean received power meets the sensitivity."""
         margin = self.pattern_gain_db(elevation_rad)
         return self.range_m * 10.0 ** (margin / 20.0)
+
+    def ground_reach_m(self, altitude_m: float, samples: int = 4001) -> tuple[float, float] | None:
+        """Ground distances ``(inner, outer)`` from which a drone ``altitude_m`` above the node
+        wakes it (mean power), or None when no distance does.
+
+        Isotropic: ``(0, sqrt(range^2 - altitude^2))``. Dipole: an annulus, the null overhead
+        inside it; sampled every ``range / (samples - 1)`` metres.
+        """
+        a = check_positive_scalar(altitude_m, "altitude_m", allow_zero=True)
+        if a >= self.range_m:
+            return None
+        outer = math.sqrt(self.range_m**2 - a * a)
+        if self.antenna_pattern == "isotropic":
+            return 0.0, outer
+        ground = np.linspace(0.0, outer, samples)
+        ok = [math.hypot(g, a) <= self.mean_range_m(math.atan2(a, g)) + 1e-9 for g in ground]
+        reach = ground[np.asarray(ok, dtype=bool)]
+        if len(reach) == 0:
+            return None
+        return float(reach[0]), float(reach[-1])

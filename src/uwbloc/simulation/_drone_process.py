@@ -181,6 +181,12 @@ class DroneProcess:
         if self.time_left_s() < needed_s:
             raise MissionEnded("battery_exhausted")
 
+    def hover(self, seconds: float) -> Generator[Any, Any, None]:
+        """Hover for ``seconds`` (a back-off, a duty-cycle wait): the mission ends first if the
+        wait would not leave time to fly home (waiting burns flight time like flying)."""
+        self.check_limits(seconds)
+        yield self.env.timeout(seconds)
+
     def report_progress(self) -> None:
         """Tell the progress callback how many nodes are done (served or given up)."""
         if self.progress is None:
@@ -196,7 +202,7 @@ class DroneProcess:
         asked = self.env.now
         start = self.limiter.earliest_start(asked, airtime)
         if start > asked:
-            yield self.env.timeout(start - asked)
+            yield from self.hover(start - asked)
         self.limiter.record(self.env.now, airtime, asked)
         yield self.env.timeout(airtime)
         slant = self.drone.slant_to(node.position)
@@ -244,7 +250,7 @@ class DroneProcess:
         backoff = cfg.retry_backoff_s
         for round_ in range(retries + 1):
             if round_:
-                yield self.env.timeout(backoff)
+                yield from self.hover(backoff)
                 backoff *= 2.0
             for _ in range(attempts or cfg.beacon_attempts):
                 yield from self.beacon(node, Opcode.RANGE, seq)

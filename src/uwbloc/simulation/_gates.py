@@ -30,12 +30,19 @@ Gates (:func:`evaluate_fix`), each with the reason reported when it fails:
   ``N >= 4``: an NLOS range);
 * ``"unreachable"`` - the estimate lies farther than the wake-up radio's ground range (+ 3 m)
   from a way-point where the node answered a beacon;
+* ``"precision"`` - the fix's own 95 % error radius (the semi-major axis of its 95 % ellipse,
+  :data:`CHI2_2DOF_95`, from the weighted fit's covariance: ranges and the GPS error that
+  differs between the way-points) exceeds ``max_radius_m`` (default 3 m, issue 15's bound for a
+  wrong fix): way-points bunched together or nearly collinear;
+* ``"method"`` - with a closed-form ``method`` (``"two-circle"``, ``"rbmml"``, ...), whose answer
+  is the one reported, that answer lies farther from the gated fix than the fix's 95 % radius;
 * ``"alpha_sum"`` - the smallest bearing span (the alpha sum, :func:`bearing_span`) of the
   way-points over the fix's consistency cloud is below the requested alpha sum.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -46,14 +53,18 @@ from uwbloc.localization.result import FAILURE_FLAGS
 from uwbloc.planning.flight_policy import bearing_span
 
 __all__ = [
+    "CHI2_2DOF_95",
     "Fix",
     "consistency_cloud",
+    "error_radius_95_m",
     "evaluate_fix",
     "ground_range_sigma_m",
     "mirror_starts",
     "relative_gps_sigma_m",
 ]
 
+#: Chi-square quantile of 2 degrees of freedom at 95 %: ``-2 ln 0.05`` (a 95 % ellipse).
+CHI2_2DOF_95 = -2.0 * math.log(0.05)
 #: Chi-square gate level.
 RESIDUAL_QUANTILE = 0.999
 #: Perturbation scale of the consistency cloud (in standard deviations).
@@ -116,8 +127,9 @@ def _solve(
     gps_sigma_m: float,
     starts: np.ndarray,
     method: str,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Solve one weighted problem from each start: positions (S, 2), chi-square (S,), ok (S,).
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Solve one weighted problem from each start: positions (S, 2), chi-square (S,), ok (S,)
+    and covariance (S, 2, 2).
 
     The weights are the ranges' sigmas and the way-points' (GPS) sigma through ``localize``'s
     errors-in-variables ``anchor_sigma_m``; the chi-square is its weighted cost.
@@ -133,9 +145,11 @@ def _solve(
     )
     position = np.asarray(res.position_m, dtype=float).reshape(s, 2)
     chi = np.asarray(res.cost, dtype=float).reshape(s)
+    covariance = np.asarray(res.covariance_m2, dtype=float).reshape(s, 2, 2)
     status = np.asarray(res.status).reshape(s)
     ok = (status & int(FAILURE_FLAGS)) == 0
-    return position, chi, ok & np.all(np.isfinite(position), axis=-1) & np.isfinite(chi)
+    ok &= np.all(np.isfinite(position), axis=-1) & np.isfinite(chi)
+    return position, chi, ok, covariance
 
 
 def _circle_pairs(anchors: np.ndarray, ranges: np.ndarray) -> np.ndarray:
@@ -227,6 +241,21 @@ class Fix:
     branches: np.ndarray = field(repr=False)
 
 
+def error_radius_95_m(covariance_m2: np.ndarray) -> float:
+    """Semi-major axis of the 95 % ellipse of a (2, 2) covariance; inf when not finite."""
+    c = np.asarray(covariance_m2, dtype=float)
+    if not np.all(np.isfinite(c)):
+        return float("inf")
+    return float(np.sqrt(CHI2_2DOF_95 * max(float(np.linalg.eigvalsh(c)[-1]), 0.0)))
+
+
+def _closed_form(anchors: np.ndarray, ranges: np.ndarray, sigmas: np.ndarray, method: str):
+    """The configured (non-iterative) method's answer, as the mission reports it; NaN on failure."""
+    res = localize(anchors, ranges, sigma_m=sigmas, method=method)
+    position = np.asarray(res.position_m, dtype=float)
+    return position if np.all(np.isfinite(position)) else np.full(2, np.nan)
+
+
 def _threshold(n: int) -> float:
     return float(chdtri(max(n - 2, 1), 1.0 - RESIDUAL_QUANTILE))  # chi2.ppf
 
@@ -242,12 +271,13 @@ def evaluate_fix(
     reach_m: float,
     method: str,
     rng: np.random.Generator,
+    max_radius_m: float = np.inf,
 ) -> Fix:
     """Localise from the way-points (weighted) and run the gates (module docstring)."""
     sigmas = np.sqrt(range_sigmas**2 + gps_sigma_m**2)  # effective, for the residual test
     used = list(range(len(ranges)))
     all_starts = np.concatenate([starts, mirror_starts(anchors, ranges)])
-    position, chi, ok = _solve(anchors, ranges, range_sigmas, gps_sigma_m, all_starts, method)
+    position, chi, ok, cov = _solve(anchors, ranges, range_sigmas, gps_sigma_m, all_starts, method)
     best = int(np.argmin(np.where(ok, chi, np.inf)))
     threshold = _threshold(len(ranges))
     reason = "" if ok[best] else "solver"
@@ -256,12 +286,12 @@ def evaluate_fix(
         resid = (ranges - np.linalg.norm(anchors - position[best], axis=-1)) / sigmas
         worst = int(np.argmax(np.abs(resid)))
         keep = [k for k in used if k != worst]
-        p2, c2, ok2 = _solve(
+        p2, c2, ok2, cov2 = _solve(
             anchors[keep], ranges[keep], range_sigmas[keep], gps_sigma_m, all_starts, method
         )
         b2 = int(np.argmin(np.where(ok2, c2, np.inf)))
         if ok2[b2] and c2[b2] <= _threshold(len(keep)):
-            used, position, chi, ok, best = keep, p2, c2, ok2, b2
+            used, position, chi, ok, cov, best = keep, p2, c2, ok2, cov2, b2
             threshold = _threshold(len(keep))
     a, r = anchors[used], ranges[used]
     estimate = position[best]
@@ -274,6 +304,13 @@ def evaluate_fix(
             reason = "ambiguous"
     if not reason and np.any(np.linalg.norm(a - estimate, axis=-1) > reach_m + REACH_SLACK_M):
         reason = "unreachable"
+    radius = error_radius_95_m(cov[best])
+    if not reason and not radius <= max_radius_m:
+        reason = "precision"
+    if not reason and method not in ("newton", "lm"):
+        own = _closed_form(a, r, np.sqrt(range_sigmas[used] ** 2 + gps_sigma_m**2), method)
+        if not np.linalg.norm(own - estimate) <= radius:
+            reason = "method"
     cloud, branches = consistency_cloud(a, r, range_sigmas[used], gps_sigma_m, estimate[None], rng)
     min_span = 0.0
     if len(cloud):

@@ -96,7 +96,7 @@ def _scan_pass(m: DroneProcess, pending: list[NodeProcess]) -> Generator[Any, An
                 pending.append(node)
                 wait = pace_s - (m.env.now - t0)
                 if wait > 0:
-                    yield m.env.timeout(wait)
+                    yield from m.hover(wait)
                 speed = min(cfg.speed_m_s, chord_m / (BEACONS_PER_CHORD * len(pending) * pace_s))
                 step = min(speed * (m.env.now - t0), left)
                 m.drone.move_to(m.drone.position_m + step * direction)
@@ -199,7 +199,12 @@ def _finalise(m: DroneProcess) -> None:
             rec.reason = "not served"
         # The reason stays a code; the status spells out the two that read as the node's fault.
         why = _REASON_WORDS.get(rec.reason, rec.reason)
-        if rec.estimate is not None:
+        stored = sum(m.stored.get(node.id, {}).values())
+        if rec.estimate is not None and stored and stored >= node.collected:
+            rec.status = f"localised, data received, not confirmed to the node: {why}"
+        elif rec.estimate is not None and stored:
+            rec.status = f"localised, data partly received: {why}"
+        elif rec.estimate is not None:
             rec.status = f"localised, data not delivered: {why}"
         else:
             rec.status = f"not found: {why}"

@@ -228,6 +228,7 @@ def _fix(m: DroneProcess, used: list[int], starts: np.ndarray) -> Fix:
         reach_m=m.config.wur_ground_range_m,
         method=m.config.method,
         rng=m.rng,
+        max_radius_m=m.config.max_fix_radius_m,
     )
 
 
@@ -377,20 +378,33 @@ def _accept(m: DroneProcess, node: NodeProcess, used: list[int], fix: Fix, plan_
     rec.reason = None
 
 
+def _download_spot(m: DroneProcess, estimate: np.ndarray) -> np.ndarray:
+    """Above the estimate; with a null overhead (dipoles), just outside it, on the drone's side."""
+    inner = m.config.wur_inner_ground_m
+    if inner <= 0:
+        return estimate
+    away = m.believed_position() - estimate
+    length = float(np.linalg.norm(away))
+    direction = away / length if length > 1e-9 else np.array([1.0, 0.0])
+    offset = min(inner + REACH_MARGIN_M, 0.5 * (inner + m.config.wur_ground_range_m))
+    return estimate + offset * direction
+
+
 def download(m: DroneProcess, node: NodeProcess) -> Generator[Any, Any, bool]:
-    """Fly above the estimate, ACQUIRE (exponential back-off between tries), DONE."""
+    """Fly to the estimate (:func:`_download_spot`), ACQUIRE (exponential back-off), DONE."""
     cfg = m.config
     rec = m.records[node.id]
     assert rec.estimate is not None
-    m.check_limits(m.drone.flight_time_s(rec.estimate))
-    yield from m.fly_to_believed(rec.estimate)
+    spot = _download_spot(m, rec.estimate)
+    m.check_limits(m.drone.flight_time_s(spot))
+    yield from m.fly_to_believed(spot)
     delivered = False
     backoff = cfg.retry_backoff_s
     frames = -(-cfg.data_bytes // 1011)
     timeout = 2.0 + 0.01 * frames
     for k in range(cfg.acquire_attempts):
         if k:
-            yield m.env.timeout(backoff)
+            yield from m.hover(backoff)
             backoff *= 2.0
         yield from m.beacon(node, Opcode.ACQUIRE, m.seq)
         reply = yield from m.await_message(node, ("transfer",), timeout)

@@ -129,6 +129,21 @@ class FaultConfig:
         _check_count(self.out_of_range_nodes, "out_of_range_nodes", 0, MAX_NODES)
 
 
+def _highest_reaching_altitude_m(wur: WakeUpLink) -> float:
+    """The highest altitude from which the link still wakes a node somewhere (bisection: less
+    reach the higher the drone flies)."""
+    low, high = 0.0, wur.range_m
+    for _ in range(40):
+        mid = 0.5 * (low + high)
+        low, high = (mid, high) if wur.ground_reach_m(mid) else (low, mid)
+    return low
+
+
+def _reach_text(wur: WakeUpLink, altitude_m: float) -> str:
+    reach = wur.ground_reach_m(altitude_m)
+    return "none" if reach is None else f"{reach[0]:.1f}-{reach[1]:.1f} m at {altitude_m:.1f} m"
+
+
 @dataclass(frozen=True)
 class MissionConfig:
     """A closed-loop mission. Defaults: the paper's 40 x 40 m field at 15 m altitude, 5 nodes.
@@ -152,6 +167,9 @@ class MissionConfig:
         download (doubling each time).
     max_extra_waypoints : int
         Way-points the drone may add to one attempt when a sanity gate rejects the fix.
+    max_fix_radius_m : float
+        A fix whose own 95 % error radius (its ellipse's semi-major axis, without the GPS offset
+        all its way-points share) exceeds this is rejected: 3 m, issue 15's bound for a wrong fix.
     duty_cycle_limit, duty_cycle_window_s : float
         Beacon transmit-time limit over every sliding window (ETSI EN 300 220 g3: 10 %).
     endurance_s : float
@@ -193,10 +211,15 @@ class MissionConfig:
     max_attempts: int = 3
     retry_backoff_s: float = 0.25
     max_extra_waypoints: int = 3
+    max_fix_radius_m: float = 3.0
     duty_cycle_limit: float = ETSI_G3_DUTY_CYCLE
     duty_cycle_window_s: float = 60.0
     endurance_s: float = BEBOP2_ENDURANCE_S
     max_events: int = 20_000_000
+    #: (inner, outer) ground reach of the wake-up link at ``altitude_m``, set by __post_init__.
+    _wur_reach_m: tuple[float, float] = field(
+        default=(0.0, 0.0), init=False, repr=False, compare=False
+    )
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__  # frozen: normalise once, here
@@ -214,6 +237,17 @@ class MissionConfig:
                 f"`altitude_m` ({self.altitude_m:g} m) must be below the wake-up radio's range "
                 f"({self.wur.range_m:g} m)"
             )
+        reach = self.wur.ground_reach_m(self.altitude_m)
+        if reach is None:
+            highest = math.floor(10.0 * _highest_reaching_altitude_m(self.wur)) / 10.0
+            raise ValueError(
+                f"`antenna_pattern` {self.wur.antenna_pattern!r} wakes no node from `altitude_m` "
+                f"{self.altitude_m:g} m: with the dipoles' null overhead, no ground distance is "
+                f"within reach above {highest:.1f} m; fly lower (the ring of ground distances "
+                f"that reach widens as the drone descends: "
+                f"{_reach_text(self.wur, 0.5 * highest)})"
+            )
+        set_(self, "_wur_reach_m", reach)
         _check_bounded(self.speed_m_s, "speed_m_s", MIN_SPEED_M_S, MAX_SPEED_M_S)
         check_positive_scalar(self.scan_spacing_m, "scan_spacing_m")
         if self.scan_spacing_m >= self.wur_ground_range_m:
@@ -266,16 +300,19 @@ class MissionConfig:
         ):
             _check_count(getattr(self, name), name, 1, MAX_RETRY_COUNT)
         _check_count(self.max_extra_waypoints, "max_extra_waypoints", 0, MAX_RETRY_COUNT)
+        check_positive_scalar(self.max_fix_radius_m, "max_fix_radius_m")
         check_choice(self.method, "method", METHODS)
         _check_probability(self.duty_cycle_limit, "duty_cycle_limit")
         if self.duty_cycle_limit == 0:
             raise ValueError("`duty_cycle_limit` must be > 0 (the drone must send beacons)")
         check_positive_scalar(self.duty_cycle_window_s, "duty_cycle_window_s")
         if self.wur.beacon_duration_s > self.duty_cycle_limit * self.duty_cycle_window_s:
+            lowest = self.wur.beacon_duration_s / self.duty_cycle_window_s
             raise ValueError(
-                f"one beacon ({self.wur.beacon_duration_s:g} s) exceeds the duty-cycle budget "
-                f"of `duty_cycle_window_s` x `duty_cycle_limit` "
-                f"({self.duty_cycle_window_s * self.duty_cycle_limit:g} s)"
+                f"`duty_cycle_limit` {self.duty_cycle_limit:g} leaves "
+                f"{self.duty_cycle_window_s * self.duty_cycle_limit:g} s of air time per "
+                f"{self.duty_cycle_window_s:g} s window (`duty_cycle_window_s`), less than one "
+                f"beacon ({self.wur.beacon_duration_s:g} s): it must be at least {lowest:.3g}"
             )
         _check_bounded(self.endurance_s, "endurance_s", 1.0, MAX_ENDURANCE_S)
         _check_count(self.max_events, "max_events", 1000, 10**9)
@@ -301,6 +338,8 @@ class MissionConfig:
             array = np.asarray(self.node_positions_m, dtype=float)
         except (TypeError, ValueError):
             raise TypeError("`node_positions_m` must be a sequence of (x, y) pairs") from None
+        if array.size == 0 and array.ndim <= 2:
+            return ()  # no node, like n_nodes=0
         if array.ndim != 2 or array.shape[1] != 2:
             raise ValueError(f"`node_positions_m` must have shape (N, 2), got {array.shape}")
         if not np.all(np.isfinite(array)):
@@ -322,4 +361,11 @@ class MissionConfig:
 
     @property
     def wur_ground_range_m(self) -> float:
-        return float(np.sqrt(self.wur.range_m**2 - self.altitude_m**2))
+        """Farthest ground distance from which the drone wakes a node (mean power)."""
+        return self._wur_reach_m[1]
+
+    @property
+    def wur_inner_ground_m(self) -> float:
+        """Nearest ground distance from which the drone wakes a node: 0, or the radius of the
+        dipole pattern's null overhead (:meth:`WakeUpLink.ground_reach_m`)."""
+        return self._wur_reach_m[0]

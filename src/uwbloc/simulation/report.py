@@ -1,10 +1,18 @@
 """What a simulated mission reports: one :class:`NodeReport` per node, found or not, and totals.
 
-A node's ``status`` is ``"delivered"``, ``"localised, data not delivered: <reason>"`` or
-``"not found: <reason>"``; ``reason`` repeats why it was not served (``"battery_exhausted"``,
-``"event_limit"``, ``"ranging failed"``, ``"fix rejected: <gate>"``, ``"download failed"``,
-``"no response in N scan pass(es)"``, ``"no response on revisit"``) and ``attempts`` how often it
-was tried.
+A node's ``status`` is ``"delivered"``, ``"localised, data ...: <reason>"`` (not delivered,
+partly received, or received but not confirmed: see Data) or ``"not found: <reason>"``;
+``reason`` repeats why it was not served (``"battery_exhausted"``, ``"event_limit"``,
+``"ranging failed"``, ``"fix rejected: <gate>"``, ``"download failed"``, ``"no response in N scan
+pass(es)"``, ``"no response on revisit"``), ``attempts`` how often it was tried and
+``battery_died`` whether its battery ran out (the status then says what was done before).
+
+Data. ``data_collected_bytes = data_delivered_bytes + data_held_bytes`` for every node, or
+``data_lost`` is set: *delivered* bytes are stored on the drone, *held* bytes only on the node.
+``data_unconfirmed_bytes`` are delivered bytes whose acknowledgement the node never received: it
+keeps a copy (and would send them again, de-duplicated, on a revisit). A download that failed
+after some or all bytes arrived reads ``"localised, data partly received: ..."`` or
+``"localised, data received, not confirmed to the node: ..."``.
 
 Uncertainty. A found node carries ``covariance_m2``, the drone's own error estimate (never the
 truth): its fix's covariance (the ranges' sigmas and the GPS error that differs between the
@@ -18,23 +26,20 @@ nodes; ``benchmarks/bench_mission_gps.py``). It is the radius to search when com
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from uwbloc.hardware.node_energy import NodeState
+from uwbloc.simulation._gates import CHI2_2DOF_95, error_radius_95_m
 from uwbloc.simulation.config import MissionConfig
 from uwbloc.simulation.records import RangingRecord
 
 if TYPE_CHECKING:
     from uwbloc.simulation._drone_process import DroneProcess
 
-__all__ = ["MissionReport", "NodeReport", "build_report"]
-
-#: Chi-square quantile of 2 degrees of freedom at 95 %: ``-2 ln 0.05``.
-CHI2_2DOF_95 = -2.0 * math.log(0.05)
+__all__ = ["CHI2_2DOF_95", "MissionReport", "NodeReport", "build_report"]
 
 
 @dataclass
@@ -59,6 +64,9 @@ class NodeReport:
     data_collected_bytes: int
     data_delivered_bytes: int
     data_held_bytes: int
+    data_unconfirmed_bytes: int
+    #: The node's battery ran out during the mission (its status says what was done before).
+    battery_died: bool
     data_lost: bool
     first_contact_s: float | None
     session_s: float | None
@@ -160,10 +168,9 @@ class MissionReport:
 def _uncertainty(covariance_m2: np.ndarray | None) -> dict[str, Any]:
     if covariance_m2 is None or not np.all(np.isfinite(covariance_m2)):
         return {"covariance_m2": None, "uncertainty_95_m": None}
-    largest = float(np.linalg.eigvalsh(covariance_m2)[-1])
     return {
         "covariance_m2": np.asarray(covariance_m2, dtype=float).tolist(),
-        "uncertainty_95_m": float(np.sqrt(CHI2_2DOF_95 * max(largest, 0.0))),
+        "uncertainty_95_m": error_radius_95_m(covariance_m2),
     }
 
 
@@ -180,10 +187,9 @@ def build_report(mission: DroneProcess, events: int, wall_s: float) -> MissionRe
         unacked_stored = sum(
             size for seq, size in node.frames if seq in mission.stored.get(node.id, {})
         )
-        accounted = delivered + held - unacked_stored
+        held_only = held - unacked_stored
+        accounted = delivered + held_only
         status = rec.status or "not found: not served"
-        if node.fsm.state == NodeState.DEAD:
-            status += " (battery died)"
         reports.append(
             NodeReport(
                 id=node.id,
@@ -207,7 +213,9 @@ def build_report(mission: DroneProcess, events: int, wall_s: float) -> MissionRe
                 energy_by_module_mj=node.meter.by_module_mj(),
                 data_collected_bytes=node.collected,
                 data_delivered_bytes=delivered,
-                data_held_bytes=held,
+                data_held_bytes=held_only,
+                data_unconfirmed_bytes=unacked_stored,
+                battery_died=node.fsm.state == NodeState.DEAD,
                 data_lost=accounted != node.collected,
                 first_contact_s=rec.first_contact_s,
                 session_s=rec.session_s,
