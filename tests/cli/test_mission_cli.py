@@ -170,3 +170,20 @@ def test_text_summary_counts_deliveries_and_shows_small_duty_cycles(capsys):
     text = capsys.readouterr().out
     assert "2 delivered; mean energy per node" in text
     assert "(limit 0.2 %)" in text and "busiest 60 s 0 %" not in text
+
+
+def test_max_fix_radius_tightens_the_precision_gate(capsys):
+    """A 0.9 m limit (below the ~1 m median fix radius) rejects most first fixes: the drone
+    flies more way-points and spends more energy for them."""
+    loose = _json(capsys, "mission", "--seed", "5")
+    tight = _json(capsys, "mission", "--seed", "5", "--max-fix-radius", "0.9")
+    energy = {
+        k: np.mean([n["energy_mj"] for n in o["nodes"]])
+        for k, o in (("loose", loose), ("tight", tight))
+    }
+    assert energy["tight"] > energy["loose"]
+    exchanges = {
+        k: sum(n["n_ranging_exchanges"] for n in o["nodes"])
+        for k, o in (("loose", loose), ("tight", tight))
+    }
+    assert exchanges["tight"] > exchanges["loose"]

@@ -144,6 +144,7 @@ def _config(args: argparse.Namespace) -> MissionConfig:
         hardware=args.hardware,
         node_sleep=args.node_sleep,
         max_attempts=args.max_attempts,
+        max_fix_radius_m=args.max_fix_radius,
         duty_cycle_limit=args.duty_cycle_limit,
         endurance_s=args.endurance,
         gps_rmse_m=args.gps_rmse,
@@ -283,6 +284,15 @@ def register(sub: Any) -> None:
         default=3,
         help="service attempts per node (first try, revisits) before it is given up on",
     )
+    p.add_argument(
+        "--max-fix-radius",
+        type=number_in(0.1, 1000.0),
+        default=3.0,
+        metavar="M",
+        help="reject a fix whose own 95 %% error radius exceeds this [m] and fly more way-points "
+        "(the radius leaves out the GPS offset all its way-points share, which no way-point "
+        "reduces)",
+    )
     add_node_hardware_flags(p)
     p.add_argument(
         "--duty-cycle-limit",
@@ -346,6 +356,7 @@ def register(sub: Any) -> None:
             "wur_beacon_loss": "--loss",
             "nlos_probability": "--nlos",
             "gps_rmse_m": "--gps-rmse",
+            "max_fix_radius_m": "--max-fix-radius",
             "gps_tau_s": "--gps-tau",
             "shadowing_sigma_db": "--shadowing-db",
             "antenna_pattern": "--antenna",
