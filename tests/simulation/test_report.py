@@ -13,7 +13,7 @@ ATOL_M = 1e-12
 CALIBRATION_SEEDS = range(1, 41)
 #: The truth must lie inside the 95 % ellipse for at least this share of the found nodes. With
 #: ~200 nodes the binomial standard error at 95 % is 1.5 %; 0.90 leaves three of them (200
-#: missions measured 97 %, benchmarks/bench_mission_gps.py).
+#: missions measured 94.8 %, benchmarks/bench_mission_gps.py).
 MIN_INSIDE_SHARE = 0.90
 #: ... and for at most this share: an ellipse that holds every truth is uninformative.
 MAX_INSIDE_SHARE = 0.995

@@ -20,7 +20,7 @@ way-points) plus the GPS offset the way-points share (:func:`~uwbloc.simulation.
 common_gps_sigma_m`), which moves the estimate without showing in any residual. Its
 ``uncertainty_95_m`` is the semi-major axis of the 95 % ellipse, ``sqrt(5.991 lambda_max)``:
 the node lies within that distance of the estimate with at least 95 % probability if the
-error model holds (over 200 default missions the truth was inside the ellipse for 97 % of the
+error model holds (over 200 default missions the truth was inside the ellipse for 95 % of the
 nodes; ``benchmarks/bench_mission_gps.py``). It is the radius to search when coming back.
 """
 
