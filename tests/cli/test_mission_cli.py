@@ -80,7 +80,8 @@ def test_mission_issue15_flags(capsys):
     assert out["hardware"] == "datasheet" and out["node_sleep"] is True
     assert out["beacon_duty_cycle_limit"] == 0.05
     assert out["beacon_duty_cycle_busiest"] <= 0.05
-    assert out["duration_s"] <= 900
+    assert out["duration_s"] <= out["config"]["endurance_s"] == 900
+    assert out["config"]["wur"]["antenna_pattern"] == "dipole" and out["config"]["gps_tau_s"] == 0
     for node in out["nodes"]:
         assert node["attempts"] <= 2
         if node["found"]:
@@ -187,3 +188,10 @@ def test_max_fix_radius_tightens_the_precision_gate(capsys):
         for k, o in (("loose", loose), ("tight", tight))
     }
     assert exchanges["tight"] > exchanges["loose"]
+
+
+def test_a_precision_gate_nothing_passes_says_what_to_change(capsys):
+    assert main(["mission", "--nodes", "2", "--max-fix-radius", "0.1"]) == 0
+    text = capsys.readouterr().out
+    assert "fix rejected: precision" in text
+    assert "hint: 2 node(s) given up" in text and "--max-fix-radius 0.1 m; raise it" in text

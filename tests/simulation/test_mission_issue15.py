@@ -215,6 +215,23 @@ def test_dipoles_download_from_outside_their_null():
         assert all(n.status == "delivered" for n in report.nodes), [n.status for n in report.nodes]
 
 
+def test_dipoles_at_11_m_approach_outside_the_null():
+    """At 11 m the ring is 13.5-24.7 m: the approach used to stop at half the reach (12 m),
+    inside the null, and half the nodes were lost (103 of 205 over 41 seeds; now 183)."""
+    config = MissionConfig(
+        altitude_m=11.0, scan_spacing_m=10.0, wur=WakeUpLink(antenna_pattern="dipole")
+    )
+    served = [n.status == "delivered" for s in range(8) for n in run_mission(config, rng=s).nodes]
+    assert np.mean(served) >= 0.75
+
+
 def test_an_altitude_the_dipoles_cannot_serve_is_refused():
-    with pytest.raises(ValueError, match=r"`antenna_pattern` 'dipole' wakes no node.*fly lower"):
+    with pytest.raises(
+        ValueError, match=r"`antenna_pattern` 'dipole' cannot serve nodes.*fly lower"
+    ):
         MissionConfig(wur=WakeUpLink(antenna_pattern="dipole"))
+    # A ring 16-22 m wide at 11.5 m: the triangle had no room (5 of 205 nodes served).
+    with pytest.raises(ValueError, match=r"16\.2-22\.1 m at 11\.5 m"):
+        MissionConfig(
+            altitude_m=11.5, scan_spacing_m=10.0, wur=WakeUpLink(antenna_pattern="dipole")
+        )

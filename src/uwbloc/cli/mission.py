@@ -44,7 +44,8 @@ MAX_NODES = 10_000
 #: Largest ``--shadowing-db``: measured outdoor shadowing is 4-12 dB; 30 dB already makes the
 #: 35 m link reach anywhere from 1 m to 1 km at one sigma.
 MAX_SHADOWING_DB = 30.0
-#: Largest ``--gps-rmse``: beyond it no fix would pass the gates of a field this size anyway.
+#: Largest ``--gps-rmse``. Fixes already stop passing the precision gate (``--max-fix-radius``)
+#: from 3-5 m of white GPS error; 50 m is a limit on the input, not a useful setting.
 MAX_GPS_RMSE_M = 50.0
 #: The most data ``--data-bytes`` gives each node: 10 MB (FWF's nodes hold kilobytes; each MB
 #: costs the simulation about 1000 events per node).
@@ -221,6 +222,13 @@ def run(args: argparse.Namespace) -> int:
         f"{_percent(config.duty_cycle_limit)}), {total['beacon_wait_s']:.1f} s waited; "
         f"{total['events']} events in {total['wall_time_s']:.2f} s"
     )
+    imprecise = sum(n.reason == "fix rejected: precision" for n in report.nodes)
+    if imprecise:
+        print(
+            f"hint: {imprecise} node(s) given up because no fix got its own 95 % error radius "
+            f"within --max-fix-radius {config.max_fix_radius_m:g} m; raise it, or give the drone "
+            "better GPS (--gps-rmse) or a larger --alpha-sum"
+        )
     if out:
         print("wrote " + ", ".join(_write_outputs(report, out, not args.no_plot, args.origin)))
     if log_out:

@@ -71,6 +71,8 @@ RESIDUAL_QUANTILE = 0.999
 CLOUD_INFLATION = 2.0
 #: Perturbed problems per cloud and start.
 CLOUD_SAMPLES = 32
+#: Perturbed problems for a closed-form method's own covariance.
+METHOD_SAMPLES = 64
 #: Reachability slack beyond the wake-up radio's ground range.
 REACH_SLACK_M = 3.0
 _MIN_GROUND_M = 0.5
@@ -239,6 +241,9 @@ class Fix:
     min_span_rad: float
     cloud: np.ndarray = field(repr=False)
     branches: np.ndarray = field(repr=False)
+    #: Covariance (2, 2) of the reported estimate: the weighted fit's, or a closed-form
+    #: method's own (Monte Carlo), without the GPS offset the way-points share.
+    covariance_m2: np.ndarray = field(default_factory=lambda: np.full((2, 2), np.nan), repr=False)
 
 
 def error_radius_95_m(covariance_m2: np.ndarray) -> float:
@@ -249,11 +254,37 @@ def error_radius_95_m(covariance_m2: np.ndarray) -> float:
     return float(np.sqrt(CHI2_2DOF_95 * max(float(np.linalg.eigvalsh(c)[-1]), 0.0)))
 
 
-def _closed_form(anchors: np.ndarray, ranges: np.ndarray, sigmas: np.ndarray, method: str):
-    """The configured (non-iterative) method's answer, as the mission reports it; NaN on failure."""
+def _closed_form(
+    anchors: np.ndarray, ranges: np.ndarray, sigmas: np.ndarray, method: str
+) -> np.ndarray:
+    """The configured method's answers to a batch (S, N, 2) of problems, (S, 2); NaN rows where
+    it failed (as the mission weights it: one sigma per way-point, GPS folded in)."""
     res = localize(anchors, ranges, sigma_m=sigmas, method=method)
-    position = np.asarray(res.position_m, dtype=float)
-    return position if np.all(np.isfinite(position)) else np.full(2, np.nan)
+    position = np.asarray(res.position_m, dtype=float).reshape(len(anchors), 2)
+    return np.where(np.all(np.isfinite(position), axis=-1, keepdims=True), position, np.nan)
+
+
+def _method_covariance(
+    anchors: np.ndarray,
+    ranges: np.ndarray,
+    range_sigmas: np.ndarray,
+    gps_sigma_m: float,
+    method: str,
+    rng: np.random.Generator,
+    samples: int = METHOD_SAMPLES,
+) -> np.ndarray:
+    """Covariance (2, 2) of a method's answer over problems perturbed by one sigma (Monte Carlo):
+    a closed-form estimator spreads more than the weighted fit's bound (two-circle 2.8x in y on
+    one problem), so its reported uncertainty is its own. Inf when it fails on most of them."""
+    n = len(ranges)
+    a = anchors[None] + gps_sigma_m * rng.standard_normal((samples, n, 2))
+    r = np.maximum(ranges[None] + range_sigmas * rng.standard_normal((samples, n)), 0.0)
+    sig = np.broadcast_to(np.sqrt(range_sigmas**2 + gps_sigma_m**2), (samples, n))
+    answers = _closed_form(a, r, sig, method)
+    good = answers[np.all(np.isfinite(answers), axis=-1)]
+    if len(good) < samples // 2:
+        return np.full((2, 2), np.inf)
+    return np.cov(good.T)
 
 
 def _threshold(n: int) -> float:
@@ -307,11 +338,18 @@ def evaluate_fix(
     radius = error_radius_95_m(cov[best])
     if not reason and not radius <= max_radius_m:
         reason = "precision"
-    if not reason and method not in ("newton", "lm"):
-        own = _closed_form(a, r, np.sqrt(range_sigmas[used] ** 2 + gps_sigma_m**2), method)
-        if not np.linalg.norm(own - estimate) <= radius:
-            reason = "method"
     cloud, branches = consistency_cloud(a, r, range_sigmas[used], gps_sigma_m, estimate[None], rng)
+    covariance = cov[best]
+    if method not in ("newton", "lm"):
+        # The reported answer is the method's: it must agree with the gated fix, and its own
+        # spread (not the weighted fit's bound) must pass the precision gate.
+        sigmas_used = np.sqrt(range_sigmas[used] ** 2 + gps_sigma_m**2)
+        own = _closed_form(a[None], r[None], sigmas_used[None], method)[0]
+        covariance = _method_covariance(a, r, range_sigmas[used], gps_sigma_m, method, rng)
+        if not reason and not np.linalg.norm(own - estimate) <= radius:
+            reason = "method"
+        if not reason and not error_radius_95_m(covariance) <= max_radius_m:
+            reason = "precision"
     min_span = 0.0
     if len(cloud):
         min_span = float(np.min(bearing_span(np.broadcast_to(a, (len(cloud), *a.shape)), cloud)))
@@ -328,4 +366,5 @@ def evaluate_fix(
         min_span_rad=min_span,
         cloud=cloud,
         branches=branches,
+        covariance_m2=covariance,
     )

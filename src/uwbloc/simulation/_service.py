@@ -135,7 +135,8 @@ def _approach(
     """Approach along the line, appending the ranges taken, until a way-point plan exists or
     the node is close; returns the last ground range and the plan (or None)."""
     cfg = m.config
-    target = cfg.wur_ground_range_m / 2.0
+    # Half the reach, but outside a dipole's null overhead, where beacons do not wake the node.
+    target = max(cfg.wur_ground_range_m / 2.0, cfg.wur_inner_ground_m + REACH_MARGIN_M)
     ground = m.ranging_log[used[-1]].ground_range_m
     previous = ground
     plan = None
@@ -359,7 +360,8 @@ def _accept(m: DroneProcess, node: NodeProcess, used: list[int], fix: Fix, plan_
     estimate = np.asarray(final.position_m, dtype=float)
     # The fix's own covariance (ranges and the GPS error that differs between its way-points)
     # plus the GPS offset they share, which moves the estimate and no residual reveals.
-    rec.covariance_m2 = np.asarray(final.covariance_m2, dtype=float) + (
+    own = final.covariance_m2 if cfg.method in ("newton", "lm") else fix.covariance_m2
+    rec.covariance_m2 = np.asarray(own, dtype=float) + (
         common_gps_sigma_m(records, cfg) ** 2 * np.eye(2)
     )
     m.mark_waypoints(used)
@@ -406,6 +408,8 @@ def download(m: DroneProcess, node: NodeProcess) -> Generator[Any, Any, bool]:
         if k:
             yield from m.hover(backoff)
             backoff *= 2.0
+        # The reply may take the whole timeout (a large transfer): it must fit the endurance.
+        m.check_limits(timeout + cfg.wur.beacon_duration_s)
         yield from m.beacon(node, Opcode.ACQUIRE, m.seq)
         reply = yield from m.await_message(node, ("transfer",), timeout)
         if reply is not None and reply[1]:

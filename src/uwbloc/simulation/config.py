@@ -129,19 +129,31 @@ class FaultConfig:
         _check_count(self.out_of_range_nodes, "out_of_range_nodes", 0, MAX_NODES)
 
 
+#: A dipole ring of ground reach narrower than this ratio (outer / inner radius) leaves the
+#: triangle flight policy no room: at 11.5 m altitude (16-22 m) 5 of 205 nodes were served over
+#: 41 seeds, at 11 m (13.5-24.7 m, ratio 1.8) 183 of 205.
+MIN_RING_RATIO = 1.5
+
+
+def _usable_ring(reach: tuple[float, float] | None) -> bool:
+    return reach is not None and reach[1] >= MIN_RING_RATIO * reach[0]
+
+
 def _highest_reaching_altitude_m(wur: WakeUpLink) -> float:
-    """The highest altitude from which the link still wakes a node somewhere (bisection: less
-    reach the higher the drone flies)."""
+    """The highest altitude with a usable ring of ground reach (bisection: the ring narrows the
+    higher the drone flies)."""
     low, high = 0.0, wur.range_m
     for _ in range(40):
         mid = 0.5 * (low + high)
-        low, high = (mid, high) if wur.ground_reach_m(mid) else (low, mid)
+        low, high = (mid, high) if _usable_ring(wur.ground_reach_m(mid)) else (low, mid)
     return low
 
 
 def _reach_text(wur: WakeUpLink, altitude_m: float) -> str:
     reach = wur.ground_reach_m(altitude_m)
-    return "none" if reach is None else f"{reach[0]:.1f}-{reach[1]:.1f} m at {altitude_m:.1f} m"
+    if reach is None:
+        return "no ground distance reaches"
+    return f"{reach[0]:.1f}-{reach[1]:.1f} m at {altitude_m:.3g} m"
 
 
 @dataclass(frozen=True)
@@ -238,13 +250,15 @@ class MissionConfig:
                 f"({self.wur.range_m:g} m)"
             )
         reach = self.wur.ground_reach_m(self.altitude_m)
-        if reach is None:
+        if not _usable_ring(reach):
             highest = math.floor(10.0 * _highest_reaching_altitude_m(self.wur)) / 10.0
             raise ValueError(
-                f"`antenna_pattern` {self.wur.antenna_pattern!r} wakes no node from `altitude_m` "
-                f"{self.altitude_m:g} m: with the dipoles' null overhead, no ground distance is "
-                f"within reach above {highest:.1f} m; fly lower (the ring of ground distances "
-                f"that reach widens as the drone descends: "
+                f"`antenna_pattern` {self.wur.antenna_pattern!r} cannot serve nodes from "
+                f"`altitude_m` {self.altitude_m:g} m: with the dipoles' null overhead, the ring "
+                f"of ground distances within reach ({_reach_text(self.wur, self.altitude_m)}) "
+                f"leaves the flight policy no room above {highest:.1f} m; fly lower (the ring "
+                f"widens as the "
+                f"drone descends: "
                 f"{_reach_text(self.wur, 0.5 * highest)})"
             )
         set_(self, "_wur_reach_m", reach)

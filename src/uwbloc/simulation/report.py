@@ -26,6 +26,7 @@ nodes; ``benchmarks/bench_mission_gps.py``). It is the radius to search when com
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -39,7 +40,7 @@ from uwbloc.simulation.records import RangingRecord
 if TYPE_CHECKING:
     from uwbloc.simulation._drone_process import DroneProcess
 
-__all__ = ["CHI2_2DOF_95", "MissionReport", "NodeReport", "build_report"]
+__all__ = ["CHI2_2DOF_95", "MissionReport", "NodeReport", "build_report", "config_summary"]
 
 
 @dataclass
@@ -159,10 +160,27 @@ class MissionReport:
 
     def as_dict(self) -> dict[str, Any]:
         return {
+            "config": config_summary(self.config),
             "nodes": [n.as_dict() for n in self.nodes],
             **self.totals(),
             "ranging_records": [r.as_dict() for r in self.ranging_records],
         }
+
+
+def config_summary(config: MissionConfig) -> dict[str, Any]:
+    """The mission's settings as plain JSON values (the node positions are in the node reports)."""
+    summary: dict[str, Any] = {}
+    for f in dataclasses.fields(config):
+        if f.name.startswith("_") or f.name == "node_positions_m":
+            continue
+        value = getattr(config, f.name)
+        if f.name == "hardware":
+            summary[f.name] = config.profile.name
+        elif dataclasses.is_dataclass(value) and not isinstance(value, type):
+            summary[f.name] = dataclasses.asdict(value)
+        else:
+            summary[f.name] = list(value) if isinstance(value, tuple) else value
+    return summary
 
 
 def _uncertainty(covariance_m2: np.ndarray | None) -> dict[str, Any]:
