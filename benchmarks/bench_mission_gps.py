@@ -13,7 +13,9 @@ library's ``run_mission``, the same code), with:
   axis (0.6 m horizontal RMSE -> 0.424 m) its mean length is ``sigma sqrt(pi / 2)`` = 0.532 m;
 * the same missions without GPS error (UWB and barometer only), without range and barometer
   error (GPS only), with white GPS (``--gps-tau 0``) and with RTK-grade GPS (``--gps-rmse 0.02``);
-* under faults: 30 % bursty loss, 10 % and 30 % NLOS ranges (not in the drone's error model);
+* under faults: 30 % bursty loss, 10 % and 30 % NLOS ranges, without and with the drone
+  assuming that share (``--assume-nlos``), and the assumption's cost when there is no NLOS;
+* the largest error of a found node in each row;
 * for each, the share of found nodes whose truth lies inside the drone's own 95 % ellipse
   (``covariance_m2``; ``uncertainty_95_m`` is its semi-major axis) and the mean node energy.
 
@@ -34,7 +36,7 @@ from uwbloc.simulation.report import CHI2_2DOF_95
 
 GOAL_M = 0.6
 DEFAULT_SEED = 2022
-ROWS = {
+ROWS: dict[str, dict] = {
     "default (GPS 0.6 m, tau 60 s)": {},
     "white GPS (--gps-tau 0)": {"gps_tau_s": 0.0},
     "RTK GPS (--gps-rmse 0.02)": {"gps_rmse_m": 0.02},
@@ -44,6 +46,15 @@ ROWS = {
     },
     "NLOS 10 % (+0.5 m)": {"faults": FaultConfig(nlos_probability=0.1)},
     "NLOS 30 % (+0.5 m)": {"faults": FaultConfig(nlos_probability=0.3)},
+    "NLOS 10 %, --assume-nlos 0.1": {
+        "faults": FaultConfig(nlos_probability=0.1),
+        "assumed_nlos_share": 0.1,
+    },
+    "NLOS 30 %, --assume-nlos 0.3": {
+        "faults": FaultConfig(nlos_probability=0.3),
+        "assumed_nlos_share": 0.3,
+    },
+    "no NLOS, --assume-nlos 0.3": {"assumed_nlos_share": 0.3},
     "GPS error only": {
         "range_sigma_m": 0.0,
         "clock_offset_ppm": 0.0,
@@ -78,6 +89,7 @@ def sweep(config: MissionConfig, seeds: range) -> dict:
         "per_seed_m": means,
         "inside_95": float(np.mean(inside)),
         "energy_mj": float(np.mean(energy)),
+        "max_m": float(np.max(errors)),
     }
 
 
@@ -102,7 +114,7 @@ def main() -> None:
     )
     print(
         f"{'seeds 1..' + str(args.seeds):<32} {'mean err m':>10} {'95 % CI of the mean':>20} "
-        f"{'seed sd':>7} {'seeds<=0.6':>10} {'truth in 95 %':>13} {'node mJ':>7}"
+        f"{'seed sd':>7} {'seeds<=0.6':>10} {'truth in 95 %':>13} {'node mJ':>7} {'max m':>6}"
     )
     for label, overrides in ROWS.items():
         s = sweep(MissionConfig(**overrides), seeds)
@@ -110,7 +122,7 @@ def main() -> None:
         print(
             f"{label:<32} {s['mean_m']:>10.3f} {f'{low:.3f} - {high:.3f}':>20} "
             f"{s['seed_std_m']:>7.3f} {100 * s['share_seeds_ok']:>9.0f}% "
-            f"{100 * s['inside_95']:>12.1f}% {s['energy_mj']:>7.2f}"
+            f"{100 * s['inside_95']:>12.1f}% {s['energy_mj']:>7.2f} {s['max_m']:>6.2f}"
         )
         if not overrides:
             rank = float(np.mean(s["per_seed_m"] < default_mean))

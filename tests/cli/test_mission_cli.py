@@ -76,8 +76,11 @@ def test_mission_issue15_flags(capsys):
         "--loss",
         "0.1",
         "--bursty",
+        "--assume-nlos",
+        "0.1",
     )
     assert out["hardware"] == "datasheet" and out["node_sleep"] is True
+    assert out["config"]["assumed_nlos_share"] == 0.1
     assert out["beacon_duty_cycle_limit"] == 0.05
     assert out["beacon_duty_cycle_busiest"] <= 0.05
     assert out["duration_s"] <= out["config"]["endurance_s"] == 900
@@ -101,6 +104,7 @@ def test_mission_text_reports_attempts_and_duty_cycle(capsys):
         (["mission", "--gps-rmse", "-0.1"], "--gps-rmse"),
         (["mission", "--antenna", "dipole"], "fly lower"),
         (["mission", "--shadowing-db", "31"], "--shadowing-db"),
+        (["mission", "--assume-nlos", "2"], "--assume-nlos"),
         (["mission", "--duty-cycle-limit", "0.0001"], "--duty-cycle-limit` 0.0001 leaves 0.006 s"),
         (["mission", "--gps-rmse", "51"], "--gps-rmse"),
         (["mission", "--max-attempts", "0"], "--max-attempts"),

@@ -235,3 +235,27 @@ def test_an_altitude_the_dipoles_cannot_serve_is_refused():
         MissionConfig(
             altitude_m=11.5, scan_spacing_m=10.0, wur=WakeUpLink(antenna_pattern="dipole")
         )
+
+
+def test_an_assumed_nlos_share_widens_the_slant_sigma():
+    from uwbloc.simulation.records import NLOS_BIAS_M, slant_sigma_m
+
+    los = MissionConfig()
+    assert slant_sigma_m(los) == pytest.approx(np.hypot(los.range_sigma_m, los.antenna_residual_m))
+    nlos = MissionConfig(assumed_nlos_share=0.3)
+    expected = np.sqrt(slant_sigma_m(los) ** 2 + 0.3 * 0.7 * NLOS_BIAS_M**2)
+    assert slant_sigma_m(nlos) == pytest.approx(expected)
+    with pytest.raises(ValueError, match="`assumed_nlos_share`"):
+        MissionConfig(assumed_nlos_share=1.5)
+
+
+def test_assuming_the_nlos_share_keeps_biased_near_overhead_fixes_out():
+    """10 % NLOS, seed 96: a node 5.38 m off was reported with a 2.5 m radius (its ranges from
+    3-5 m beside the node, one biased). Assuming that share, the drone widens its sigmas, plans
+    and gates with them, and the node is found within 1 m."""
+    faults = FaultConfig(nlos_probability=0.1)
+    blind = run_mission(MissionConfig(faults=faults), rng=96)
+    aware = run_mission(MissionConfig(faults=faults, assumed_nlos_share=0.1), rng=96)
+    assert max(n.error_m for n in blind.nodes if n.found) > MAX_ERROR_M
+    assert max(n.error_m for n in aware.nodes if n.found) < 1.0
+    _conserved(aware)

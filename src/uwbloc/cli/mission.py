@@ -146,6 +146,7 @@ def _config(args: argparse.Namespace) -> MissionConfig:
         node_sleep=args.node_sleep,
         max_attempts=args.max_attempts,
         max_fix_radius_m=args.max_fix_radius,
+        assumed_nlos_share=args.assume_nlos,
         duty_cycle_limit=args.duty_cycle_limit,
         endurance_s=args.endurance,
         gps_rmse_m=args.gps_rmse,
@@ -287,6 +288,15 @@ def register(sub: Any) -> None:
         "--nlos", type=probability, default=0.0, help="share of ranges with the +0.5 m NLOS bias"
     )
     p.add_argument(
+        "--assume-nlos",
+        type=probability,
+        default=0.0,
+        metavar="P",
+        help="share of NLOS ranges the drone assumes (its error model; --nlos is the simulated "
+        "one): widens every range's sigma by the +0.5 m bias's spread, so a fix resting on a "
+        "biased range near overhead fails the precision gate instead of being reported",
+    )
+    p.add_argument(
         "--max-attempts",
         type=int_in(1, MAX_RETRY_COUNT),
         default=3,
@@ -365,6 +375,7 @@ def register(sub: Any) -> None:
             "nlos_probability": "--nlos",
             "gps_rmse_m": "--gps-rmse",
             "max_fix_radius_m": "--max-fix-radius",
+            "assumed_nlos_share": "--assume-nlos",
             "gps_tau_s": "--gps-tau",
             "shadowing_sigma_db": "--shadowing-db",
             "antenna_pattern": "--antenna",

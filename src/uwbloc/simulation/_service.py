@@ -42,6 +42,7 @@ from uwbloc.simulation.records import (
     fix_weights,
     gps_sigma_m,
     range_sigmas_m,
+    slant_sigma_m,
 )
 
 if TYPE_CHECKING:
@@ -80,7 +81,9 @@ def _sigma_at(m: DroneProcess, gps_sigma_m: float) -> Any:
             np.hypot(g, a),
             g,
             np.full_like(g, a),
-            range_sigma_m=float(np.hypot(cfg.range_sigma_m, cfg.antenna_residual_m)),
+            # The fix's own slant sigma (an assumed NLOS share included): the planner places
+            # the way-points the gates will judge by it.
+            range_sigma_m=slant_sigma_m(cfg),
             altitude_sigma_m=float(np.hypot(cfg.baro_sigma_m, cfg.baro_bias_sigma_m)),
             gps_sigma_m=gps_sigma_m,
         )

@@ -179,6 +179,10 @@ class MissionConfig:
         download (doubling each time).
     max_extra_waypoints : int
         Way-points the drone may add to one attempt when a sanity gate rejects the fix.
+    assumed_nlos_share : float in [0, 1]
+        The share of NLOS ranges the drone assumes (not the simulated one, ``faults``): their
+        +0.5 m bias widens every slant sigma (:func:`uwbloc.simulation.records.slant_sigma_m`).
+        0 (default): the paper's LOS model.
     max_fix_radius_m : float
         A fix whose own 95 % error radius (its ellipse's semi-major axis, without the GPS offset
         all its way-points share) exceeds this is rejected: 3 m, issue 15's bound for a wrong fix.
@@ -224,6 +228,7 @@ class MissionConfig:
     retry_backoff_s: float = 0.25
     max_extra_waypoints: int = 3
     max_fix_radius_m: float = 3.0
+    assumed_nlos_share: float = 0.0
     duty_cycle_limit: float = ETSI_G3_DUTY_CYCLE
     duty_cycle_window_s: float = 60.0
     endurance_s: float = BEBOP2_ENDURANCE_S
@@ -315,6 +320,7 @@ class MissionConfig:
             _check_count(getattr(self, name), name, 1, MAX_RETRY_COUNT)
         _check_count(self.max_extra_waypoints, "max_extra_waypoints", 0, MAX_RETRY_COUNT)
         check_positive_scalar(self.max_fix_radius_m, "max_fix_radius_m")
+        _check_probability(self.assumed_nlos_share, "assumed_nlos_share")
         check_choice(self.method, "method", METHODS)
         _check_probability(self.duty_cycle_limit, "duty_cycle_limit")
         if self.duty_cycle_limit == 0:

@@ -31,8 +31,12 @@ from typing import Any
 
 import numpy as np
 
+from uwbloc.hardware.dw1000 import RangingErrorModel
 from uwbloc.simulation._gates import ground_range_sigma_m, relative_gps_sigma_m
 from uwbloc.simulation.config import MissionConfig
+
+#: The NLOS bias the drone assumes when it assumes NLOS ranges: the simulator's (FWF Sec. 6).
+NLOS_BIAS_M = RangingErrorModel().nlos_bias_m
 
 __all__ = [
     "RangingPhase",
@@ -41,6 +45,7 @@ __all__ = [
     "fix_weights",
     "gps_sigma_m",
     "range_sigmas_m",
+    "slant_sigma_m",
 ]
 
 #: Why the range was taken: a scan contact, on the approach along the scan line, at a triangle
@@ -97,17 +102,31 @@ class RangingRecord:
         return {**self.__dict__, "gps_enu_m": list(self.gps_enu_m)}
 
 
+def slant_sigma_m(config: MissionConfig) -> float:
+    """The standard deviation the drone gives a slant range.
+
+    The noise and the antenna-delay residual in quadrature and, when the drone assumes a share
+    ``p = assumed_nlos_share`` of NLOS ranges, the spread of their bias ``b`` (FWF Sec. 6:
+    +0.5 m, :class:`~uwbloc.hardware.dw1000.RangingErrorModel`), ``p (1 - p) b^2``: near overhead
+    a biased slant range moves the ground range by ``b z / r``, which no residual test with three
+    or four ranges sees; the wider sigma makes such fixes fail the precision gate instead.
+    """
+    share = config.assumed_nlos_share
+    nlos_var = share * (1.0 - share) * NLOS_BIAS_M**2
+    return float(np.sqrt(config.range_sigma_m**2 + config.antenna_residual_m**2 + nlos_var))
+
+
 def range_sigmas_m(records: Sequence[RangingRecord], config: MissionConfig) -> np.ndarray:
     """Standard deviation of each record's ground range, without the GPS part (shape (N,)).
 
-    Slant noise (``range_sigma_m`` and ``antenna_residual_m`` in quadrature) times ``z / r``, and
-    the barometer's noise and bias times ``a / r`` (``r`` floored at 0.5 m).
+    The slant sigma (:func:`slant_sigma_m`) times ``z / r``, and the barometer's noise and bias
+    times ``a / r`` (``r`` floored at 0.5 m).
     """
     return ground_range_sigma_m(
         np.array([r.slant_range_m for r in records], dtype=float),
         np.array([r.ground_range_m for r in records], dtype=float),
         np.array([r.baro_altitude_m for r in records], dtype=float),
-        range_sigma_m=float(np.hypot(config.range_sigma_m, config.antenna_residual_m)),
+        range_sigma_m=slant_sigma_m(config),
         altitude_sigma_m=float(np.hypot(config.baro_sigma_m, config.baro_bias_sigma_m)),
         gps_sigma_m=0.0,
     )
