@@ -2,6 +2,7 @@
 
 import pytest
 
+from uwbloc._validation import check_positive_scalar
 from uwbloc.cli import energy as energy_command
 from uwbloc.cli.main import EXIT_BROKEN_PIPE, EXIT_INTERNAL, EXIT_USAGE, main
 
@@ -16,10 +17,30 @@ def _fail_with(monkeypatch, exc):
 
 
 def test_user_error_is_one_line_and_exit_2(monkeypatch, capsys):
-    _fail_with(monkeypatch, ValueError("`--loss` must lie in [0, 1]\n  got 1.5"))
+    """A check of uwbloc's own (here `check_positive_scalar`) raising: the user's error."""
+
+    def broken(args):
+        check_positive_scalar(-1.5, "battery_j")
+
+    monkeypatch.setattr(energy_command, "run", broken)
     assert main(["energy", "--waypoints", "3", "--packet-bytes", "10"]) == EXIT_USAGE
     err = capsys.readouterr().err
-    assert err == "uwbloc energy: error: `--loss` must lie in [0, 1] got 1.5\n"
+    assert err.startswith("uwbloc energy: error: `--battery-j` must be") and err.count("\n") == 1
+
+
+def test_a_value_error_from_deep_inside_numpy_or_json_is_a_bug(monkeypatch, capsys):
+    """A TypeError raised by json (a report holding a non-JSON value) printed as a user error
+    with exit 2; raised outside uwbloc's own code it is a bug: exit 70 with the report hint."""
+    import json
+
+    monkeypatch.delenv("UWBLOC_DEBUG", raising=False)
+
+    def broken(args):
+        json.dumps({object(): 1})
+
+    monkeypatch.setattr(energy_command, "run", broken)
+    assert main(["energy", "--waypoints", "3", "--packet-bytes", "10"]) == EXIT_INTERNAL
+    assert "internal error (TypeError" in capsys.readouterr().err
 
 
 def test_unexpected_error_asks_for_a_report_without_a_traceback(monkeypatch, capsys):

@@ -163,19 +163,44 @@ def main(argv: Sequence[str] | None = None) -> int:
     except _EXPECTED as exc:
         if debug:
             raise
+        if not _raised_by_uwbloc(exc):
+            return _internal_error(prefix, exc)
         message = in_flag_terms(_one_line(exc), parser, args)
         print(f"{prefix}: error: {message}", file=sys.stderr)
         return EXIT_USAGE
     except Exception as exc:
         if debug:
             raise
-        print(
-            f"{prefix}: internal error ({type(exc).__name__}: {_one_line(exc)}). This is a bug "
-            f"in uwbloc; please report it at {ISSUES_URL} with the command you ran "
-            "(UWBLOC_DEBUG=1 shows the traceback).",
-            file=sys.stderr,
-        )
-        return EXIT_INTERNAL
+        return _internal_error(prefix, exc)
+
+
+def _internal_error(prefix: str, exc: BaseException) -> int:
+    print(
+        f"{prefix}: internal error ({type(exc).__name__}: {_one_line(exc)}). This is a bug "
+        f"in uwbloc; please report it at {ISSUES_URL} with the command you ran "
+        "(UWBLOC_DEBUG=1 shows the traceback).",
+        file=sys.stderr,
+    )
+    return EXIT_INTERNAL
+
+
+_PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def _raised_by_uwbloc(exc: BaseException) -> bool:
+    """Whether a ValueError/TypeError was raised by uwbloc's own checks (a user error), not
+    deep inside numpy, json or the standard library (a bug: exit 70). OSError and ImportError
+    are the user's (a missing file, a missing optional package) wherever they are raised."""
+    if isinstance(exc, OSError | ImportError):
+        return True
+    tb = exc.__traceback__
+    last = None
+    while tb is not None:
+        last = tb
+        tb = tb.tb_next
+    return last is not None and os.path.abspath(last.tb_frame.f_code.co_filename).startswith(
+        _PACKAGE_DIR + os.sep
+    )
 
 
 #: SI suffixes the library's argument names carry and the flags leave out (`altitude_m` is
