@@ -1,4 +1,5 @@
-"""A seeded closed-loop mission with faults, then the energy of each node by state.
+"""A seeded closed-loop mission with faults: each node's error against the simulated truth, the
+drone's own 95 % error radius (what it would search when coming back), and its energy by state.
 
 Run: ``python examples/closed_loop_mission.py``. The same seed prints the same mission.
 """
@@ -13,9 +14,11 @@ config = MissionConfig(
 report = run_mission(config, rng=7)
 for node in report.nodes:
     error = "-" if node.error_m is None else f"{node.error_m:.2f} m"
+    radius = "-" if node.uncertainty_95_m is None else f"{node.uncertainty_95_m:.2f} m"
     states = ", ".join(f"{k} {v:.1f}" for k, v in node.energy_by_state_mj.items())
     print(
-        f"node {node.id}: {node.status:<28} error {error:>7}  energy {node.energy_mj:6.1f} mJ "
+        f"node {node.id}: {node.status:<28} error {error:>7} (95 % radius {radius:>6})  "
+        f"energy {node.energy_mj:6.1f} mJ "
         f"({states}); data {node.data_delivered_bytes}/{node.data_collected_bytes} B"
     )
 print({k: round(v, 2) if isinstance(v, float) else v for k, v in report.totals().items()})
