@@ -104,7 +104,7 @@ def test_mission_text_reports_attempts_and_duty_cycle(capsys):
         (["mission", "--gps-rmse", "-0.1"], "--gps-rmse"),
         (["mission", "--antenna", "dipole"], "fly lower"),
         (["mission", "--shadowing-db", "31"], "--shadowing-db"),
-        (["mission", "--assume-nlos", "2"], "--assume-nlos"),
+        (["mission", "--assume-nlos", "0.6"], "--assume-nlos"),
         (["mission", "--duty-cycle-limit", "0.0001"], "--duty-cycle-limit` 0.0001 leaves 0.006 s"),
         (["mission", "--gps-rmse", "51"], "--gps-rmse"),
         (["mission", "--max-attempts", "0"], "--max-attempts"),

@@ -246,7 +246,7 @@ def test_an_assumed_nlos_share_widens_the_slant_sigma():
     expected = np.sqrt(slant_sigma_m(los) ** 2 + 0.3 * 0.7 * NLOS_BIAS_M**2)
     assert slant_sigma_m(nlos) == pytest.approx(expected)
     with pytest.raises(ValueError, match="`assumed_nlos_share`"):
-        MissionConfig(assumed_nlos_share=1.5)
+        MissionConfig(assumed_nlos_share=0.6)
 
 
 def test_assuming_the_nlos_share_keeps_biased_near_overhead_fixes_out():

@@ -289,12 +289,13 @@ def register(sub: Any) -> None:
     )
     p.add_argument(
         "--assume-nlos",
-        type=probability,
+        type=number_in(0.0, 0.5),
         default=0.0,
         metavar="P",
         help="share of NLOS ranges the drone assumes (its error model; --nlos is the simulated "
         "one): widens every range's sigma by the +0.5 m bias's spread, so a fix resting on a "
-        "biased range near overhead fails the precision gate instead of being reported",
+        "biased range near overhead fails the precision gate instead of being reported (at most "
+        "0.5, where that spread is largest)",
     )
     p.add_argument(
         "--max-attempts",

@@ -179,10 +179,12 @@ class MissionConfig:
         download (doubling each time).
     max_extra_waypoints : int
         Way-points the drone may add to one attempt when a sanity gate rejects the fix.
-    assumed_nlos_share : float in [0, 1]
+    assumed_nlos_share : float in [0, 0.5]
         The share of NLOS ranges the drone assumes (not the simulated one, ``faults``): their
-        +0.5 m bias widens every slant sigma (:func:`uwbloc.simulation.records.slant_sigma_m`).
-        0 (default): the paper's LOS model.
+        +0.5 m bias widens every slant sigma (:func:`uwbloc.simulation.records.slant_sigma_m`)
+        by its spread, ``p (1 - p) 0.25 m^2``, largest at 0.5; beyond that the bias is mostly a
+        constant, which a range-bias calibration removes, not a wider sigma. 0 (default): the
+        paper's LOS model.
     max_fix_radius_m : float
         A fix whose own 95 % error radius (its ellipse's semi-major axis, without the GPS offset
         all its way-points share) exceeds this is rejected: 3 m, issue 15's bound for a wrong fix.
@@ -320,7 +322,7 @@ class MissionConfig:
             _check_count(getattr(self, name), name, 1, MAX_RETRY_COUNT)
         _check_count(self.max_extra_waypoints, "max_extra_waypoints", 0, MAX_RETRY_COUNT)
         check_positive_scalar(self.max_fix_radius_m, "max_fix_radius_m")
-        _check_probability(self.assumed_nlos_share, "assumed_nlos_share")
+        _check_bounded(self.assumed_nlos_share, "assumed_nlos_share", 0.0, 0.5)
         check_choice(self.method, "method", METHODS)
         _check_probability(self.duty_cycle_limit, "duty_cycle_limit")
         if self.duty_cycle_limit == 0:
