@@ -103,3 +103,13 @@ def test_a_command_that_fails_leaves_no_empty_out_folder(tmp_path, capsys):
     assert out.is_dir()
     assert main(["plan", "scan", "--area", "100x100", "--out", str(tmp_path / "c"), "-q"]) == 0
     assert any((tmp_path / "c").iterdir())
+
+
+def test_python_dash_m_uwbloc_cli_runs_the_command():
+    import subprocess
+    import sys
+
+    done = subprocess.run(
+        [sys.executable, "-m", "uwbloc.cli", "--version"], capture_output=True, text=True
+    )
+    assert done.returncode == 0 and done.stdout.startswith("uwbloc ")
