@@ -34,8 +34,11 @@ Gates (:func:`evaluate_fix`), each with the reason reported when it fails:
   :data:`CHI2_2DOF_95`, from the weighted fit's covariance: ranges and the GPS error that
   differs between the way-points) exceeds ``max_radius_m`` (default 3 m, issue 15's bound for a
   wrong fix): way-points bunched together or nearly collinear;
-* ``"method"`` - with a closed-form ``method`` (``"two-circle"``, ``"rbmml"``, ...), whose answer
-  is the one reported, that answer lies farther from the gated fix than the fix's 95 % radius;
+* ``"method"`` - with a ``method`` other than Newton/LM (``"two-circle"``, ``"rbmml"``,
+  ``"srls"``, ``"paper"``), whose answer is the one reported, that answer lies farther from the
+  gated fix than the fix's 95 % radius; its own spread (Monte Carlo over the ranges' and
+  way-points' sigmas, :func:`_method_covariance`) must also pass ``"precision"``, and is the
+  covariance the mission reports;
 * ``"alpha_sum"`` - the smallest bearing span (the alpha sum, :func:`bearing_span`) of the
   way-points over the fix's consistency cloud is below the requested alpha sum.
 """
