@@ -37,31 +37,31 @@ from uwbloc.simulation.report import CHI2_2DOF_95
 GOAL_M = 0.6
 DEFAULT_SEED = 2022
 ROWS: dict[str, dict] = {
-    "default (GPS 0.6 m, tau 60 s)": {},
-    "white GPS (--gps-tau 0)": {"gps_tau_s": 0.0},
-    "RTK GPS (--gps-rmse 0.02)": {"gps_rmse_m": 0.02},
-    "no GPS error (UWB + baro only)": {"gps_rmse_m": 0.0},
-    "loss 0.3, bursty": {
-        "faults": FaultConfig(wur_beacon_loss=0.3, uwb_frame_loss=0.3, bursty=True)
-    },
-    "NLOS 10 % (+0.5 m)": {"faults": FaultConfig(nlos_probability=0.1)},
-    "NLOS 30 % (+0.5 m)": {"faults": FaultConfig(nlos_probability=0.3)},
-    "NLOS 10 %, --assume-nlos 0.1": {
-        "faults": FaultConfig(nlos_probability=0.1),
-        "assumed_nlos_share": 0.1,
-    },
-    "NLOS 30 %, --assume-nlos 0.3": {
-        "faults": FaultConfig(nlos_probability=0.3),
-        "assumed_nlos_share": 0.3,
-    },
-    "no NLOS, --assume-nlos 0.3": {"assumed_nlos_share": 0.3},
-    "GPS error only": {
+    "the paper's 0.6 m RMSE, drifting (tau = 60 s; default)": {},
+    "0.6 m RMSE, white (--gps-tau 0)": {"gps_tau_s": 0.0},
+    "RTK grade, 0.02 m (--gps-rmse 0.02)": {"gps_rmse_m": 0.02},
+    "none (ranges and barometer only)": {"gps_rmse_m": 0.0},
+    "GPS only (no range or barometer error)": {
         "range_sigma_m": 0.0,
         "clock_offset_ppm": 0.0,
         "antenna_residual_m": 0.0,
         "baro_sigma_m": 0.0,
         "baro_bias_sigma_m": 0.0,
     },
+    "default GPS, 30 % bursty loss": {
+        "faults": FaultConfig(wur_beacon_loss=0.3, uwb_frame_loss=0.3, bursty=True)
+    },
+    "default GPS, 10 % NLOS ranges (+0.5 m)": {"faults": FaultConfig(nlos_probability=0.1)},
+    "default GPS, 30 % NLOS ranges": {"faults": FaultConfig(nlos_probability=0.3)},
+    "10 % NLOS, the drone assuming it (--assume-nlos 0.1)": {
+        "faults": FaultConfig(nlos_probability=0.1),
+        "assumed_nlos_share": 0.1,
+    },
+    "30 % NLOS, --assume-nlos 0.3": {
+        "faults": FaultConfig(nlos_probability=0.3),
+        "assumed_nlos_share": 0.3,
+    },
+    "no NLOS, --assume-nlos 0.3 (the assumption's cost)": {"assumed_nlos_share": 0.3},
 }
 
 
@@ -113,16 +113,17 @@ def main() -> None:
         f"{sigma_axis * math.sqrt(math.pi / 2.0):.3f} m"
     )
     print(
-        f"{'seeds 1..' + str(args.seeds):<32} {'mean err m':>10} {'95 % CI of the mean':>20} "
-        f"{'seed sd':>7} {'seeds<=0.6':>10} {'truth in 95 %':>13} {'node mJ':>7} {'max m':>6}"
+        f"seeds 1..{args.seeds}, as the README's table: row | mean error | 95 % CI of the mean | "
+        "seeds with mean <= 0.6 m | truth in the drone's 95 % ellipse | node energy | largest "
+        "error | (per-seed sd)"
     )
     for label, overrides in ROWS.items():
         s = sweep(MissionConfig(**overrides), seeds)
         low, high = s["ci_m"]
         print(
-            f"{label:<32} {s['mean_m']:>10.3f} {f'{low:.3f} - {high:.3f}':>20} "
-            f"{s['seed_std_m']:>7.3f} {100 * s['share_seeds_ok']:>9.0f}% "
-            f"{100 * s['inside_95']:>12.1f}% {s['energy_mj']:>7.2f} {s['max_m']:>6.2f}"
+            f"| {label} | {s['mean_m']:.3f} m | {low:.3f}-{high:.3f} m | "
+            f"{100 * s['share_seeds_ok']:.0f} % | {100 * s['inside_95']:.1f} % | "
+            f"{s['energy_mj']:.1f} mJ | {s['max_m']:.2f} m | ({s['seed_std_m']:.3f} m)"
         )
         if not overrides:
             rank = float(np.mean(s["per_seed_m"] < default_mean))

@@ -102,7 +102,7 @@ def test_mission_text_reports_attempts_and_duty_cycle(capsys):
     [
         (["mission", "--alpha-sum", "60"], "--alpha-sum"),
         (["mission", "--gps-rmse", "-0.1"], "--gps-rmse"),
-        (["mission", "--antenna", "dipole"], "fly lower"),
+        (["mission", "--antenna", "dipole"], "fly at most 11.3 m high"),
         (["mission", "--shadowing-db", "31"], "--shadowing-db"),
         (["mission", "--assume-nlos", "0.6"], "--assume-nlos"),
         (["mission", "--duty-cycle-limit", "0.0001"], "--duty-cycle-limit` 0.0001 leaves 0.006 s"),
@@ -199,3 +199,21 @@ def test_a_precision_gate_nothing_passes_says_what_to_change(capsys):
     text = capsys.readouterr().out
     assert "fix rejected: precision" in text
     assert "hint: 2 node(s) given up" in text and "--max-fix-radius 0.1 m; raise it" in text
+
+
+def test_the_header_names_a_non_default_error_model(capsys):
+    assert main(["mission", "--nodes", "1", "--gps-rmse", "0.02", "--assume-nlos", "0.2"]) == 0
+    header = capsys.readouterr().out.splitlines()[0]
+    assert header.endswith("seed 2022, GPS 0.02 m RMSE, tau 60 s, assumed NLOS 0.2")
+    assert main(["mission", "--nodes", "1"]) == 0
+    assert capsys.readouterr().out.splitlines()[0].endswith("seed 2022")
+
+
+def test_the_nodes_csv_carries_attempts_reason_and_battery(tmp_path, capsys):
+    import csv
+
+    argv = ["mission", "--nodes", "2", "--max-fix-radius", "0.1", "--out", str(tmp_path)]
+    assert main([*argv, "--no-plot"]) == 0
+    rows = list(csv.DictReader((tmp_path / "mission_nodes.csv").open()))
+    assert {"attempts", "battery_died", "reason", "data_unconfirmed_bytes"} <= set(rows[0])
+    assert all(r["reason"] == "fix rejected: precision" and int(r["attempts"]) == 3 for r in rows)

@@ -110,3 +110,10 @@ def test_a_flat_battery_is_reported():
 
 def test_an_empty_node_list_is_zero_nodes():
     assert MissionConfig(node_positions_m=[]).node_count() == 0
+
+
+def test_a_spacing_no_altitude_can_serve_says_to_space_the_lines_closer():
+    """`--spacing 35` advised "fly lower (below 0.0 m at this spacing)"."""
+    with pytest.raises(ValueError, match="space the scan lines closer: below 35 m") as err:
+        MissionConfig(scan_spacing_m=35.0)
+    assert "below 0.0 m" not in str(err.value)

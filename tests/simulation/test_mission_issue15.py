@@ -227,7 +227,7 @@ def test_dipoles_at_11_m_approach_outside_the_null():
 
 def test_an_altitude_the_dipoles_cannot_serve_is_refused():
     with pytest.raises(
-        ValueError, match=r"`antenna_pattern` 'dipole' cannot serve nodes.*fly lower"
+        ValueError, match=r"`antenna_pattern` 'dipole' cannot serve nodes.*fly at most 11.3 m high"
     ):
         MissionConfig(wur=WakeUpLink(antenna_pattern="dipole"))
     # A ring 16-22 m wide at 11.5 m: the triangle had no room (5 of 205 nodes served).

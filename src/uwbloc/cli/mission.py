@@ -70,6 +70,9 @@ NODE_COLUMNS = (
     "data_held_bytes",
     "data_unconfirmed_bytes",
     "data_lost",
+    "attempts",
+    "battery_died",
+    "reason",
 )
 
 
@@ -78,6 +81,25 @@ _ENDED = {
     "battery_exhausted": "battery_exhausted (the drone's endurance ran out; see --endurance)",
     "event_limit": "event_limit (the simulated-event budget ran out)",
 }
+
+
+def _non_default_model(config: MissionConfig) -> list[str]:
+    """The error-model and radio settings that differ from the default scenario, in words."""
+    default = MissionConfig()
+    items = []
+    if config.gps_rmse_m != default.gps_rmse_m or config.gps_tau_s != default.gps_tau_s:
+        items.append(f"GPS {config.gps_rmse_m:g} m RMSE, tau {config.gps_tau_s:g} s")
+    if config.faults.nlos_probability:
+        items.append(f"NLOS {config.faults.nlos_probability:g}")
+    if config.assumed_nlos_share:
+        items.append(f"assumed NLOS {config.assumed_nlos_share:g}")
+    if config.max_fix_radius_m != default.max_fix_radius_m:
+        items.append(f"max fix radius {config.max_fix_radius_m:g} m")
+    if config.wur.antenna_pattern != default.wur.antenna_pattern:
+        items.append(f"{config.wur.antenna_pattern} antennas")
+    if config.wur.shadowing_sigma_db:
+        items.append(f"shadowing {config.wur.shadowing_sigma_db:g} dB")
+    return items
 
 
 def _percent(share: float) -> str:
@@ -104,6 +126,9 @@ def _node_row(n: NodeReport) -> dict[str, Any]:
         "data_delivered_bytes": n.data_delivered_bytes,
         "data_held_bytes": n.data_held_bytes,
         "data_unconfirmed_bytes": n.data_unconfirmed_bytes,
+        "attempts": n.attempts,
+        "battery_died": n.battery_died,
+        "reason": n.reason,
         "data_lost": n.data_lost,
     }
 
@@ -184,6 +209,7 @@ def run(args: argparse.Namespace) -> int:
         f"altitude {config.altitude_m:g} m, alpha sum >= {config.alpha_sum_deg:g} deg, "
         f"loss {args.loss:g}, hardware {report.hardware}"
         f"{', node sleep' if config.node_sleep else ''}, seed {args.seed}"
+        + "".join(f", {item}" for item in _non_default_model(config))
     )
     statuses = [n.status + (" (battery died)" if n.battery_died else "") for n in report.nodes]
     width = max([30, *(len(st) for st in statuses)])
@@ -227,8 +253,9 @@ def run(args: argparse.Namespace) -> int:
     if imprecise:
         print(
             f"hint: {imprecise} node(s) given up because no fix got its own 95 % error radius "
-            f"within --max-fix-radius {config.max_fix_radius_m:g} m; raise it, or give the drone "
-            "better GPS (--gps-rmse) or a larger --alpha-sum"
+            f"(the GPS offset its way-points share left out) within --max-fix-radius "
+            f"{config.max_fix_radius_m:g} m; raise it, or give the drone better GPS "
+            "(--gps-rmse: the GPS error that differs between way-points does count)"
         )
     if out:
         print("wrote " + ", ".join(_write_outputs(report, out, not args.no_plot, args.origin)))
@@ -246,9 +273,10 @@ def register(sub: Any) -> None:
         "each node with its wake-up radio, flies the triangle flight policy, localises the node "
         "and downloads its data. No flags: the paper's default scenario. In the table: 'error m' "
         "is against the simulated truth (evaluation only); '95% m' the drone's own 95 % error "
-        "radius (its fix plus the GPS offset its way-points share); 'alpha deg' the alpha sum "
-        "the fix achieved (the bearing span of its way-points, up to 240), which is at least "
-        "the --alpha-sum the flight policy guarantees; 'ranges ok/tried' the UWB exchanges "
+        "radius (its fix plus the GPS offset its way-points share, which --max-fix-radius leaves "
+        "out); 'alpha deg' the alpha sum "
+        "the fix achieved (the smallest sector, seen from the node, holding its way-points), at "
+        "least the --alpha-sum the flight policy guarantees; 'ranges ok/tried' the UWB exchanges "
         "completed and started; 'tries' the service attempts; 'data got/all B' the bytes the "
         "drone received of those the node collected.",
     )
@@ -308,9 +336,9 @@ def register(sub: Any) -> None:
         type=number_in(0.1, 1000.0),
         default=3.0,
         metavar="M",
-        help="reject a fix whose own 95 %% error radius exceeds this [m] and fly more way-points "
-        "(the radius leaves out the GPS offset all its way-points share, which no way-point "
-        "reduces)",
+        help="reject a fix whose own 95 %% error radius exceeds this [m] and fly more way-points; "
+        "this radius leaves out the GPS offset all its way-points share, which no way-point "
+        "reduces, so the table's '95%% m' (which includes it) can be larger",
     )
     add_node_hardware_flags(p)
     p.add_argument(

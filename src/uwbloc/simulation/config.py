@@ -153,7 +153,7 @@ def _reach_text(wur: WakeUpLink, altitude_m: float) -> str:
     reach = wur.ground_reach_m(altitude_m)
     if reach is None:
         return "no ground distance reaches"
-    return f"{reach[0]:.1f}-{reach[1]:.1f} m at {altitude_m:.3g} m"
+    return f"{reach[0]:.1f}-{reach[1]:.1f} m at {altitude_m:g} m"
 
 
 @dataclass(frozen=True)
@@ -259,25 +259,34 @@ class MissionConfig:
         reach = self.wur.ground_reach_m(self.altitude_m)
         if not _usable_ring(reach):
             highest = math.floor(10.0 * _highest_reaching_altitude_m(self.wur)) / 10.0
+            example = max(math.floor(0.5 * highest), 1.0)
+            now = (
+                "no ground distance is within reach"
+                if reach is None
+                else f"only ground distances of {_reach_text(self.wur, self.altitude_m)} reach, "
+                "too narrow a ring for the flight policy"
+            )
             raise ValueError(
                 f"`antenna_pattern` {self.wur.antenna_pattern!r} cannot serve nodes from "
-                f"`altitude_m` {self.altitude_m:g} m: with the dipoles' null overhead, the ring "
-                f"of ground distances within reach ({_reach_text(self.wur, self.altitude_m)}) "
-                f"leaves the flight policy no room above {highest:.1f} m; fly lower (the ring "
-                f"widens as the "
-                f"drone descends: "
-                f"{_reach_text(self.wur, 0.5 * highest)})"
+                f"`altitude_m` {self.altitude_m:g} m: with the dipoles' null overhead {now}; "
+                f"fly at most {highest:.1f} m high (the ring widens as the drone descends: "
+                f"{_reach_text(self.wur, example)})"
             )
         set_(self, "_wur_reach_m", reach)
         _check_bounded(self.speed_m_s, "speed_m_s", MIN_SPEED_M_S, MAX_SPEED_M_S)
         check_positive_scalar(self.scan_spacing_m, "scan_spacing_m")
         if self.scan_spacing_m >= self.wur_ground_range_m:
             highest = math.sqrt(max(self.wur.range_m**2 - self.scan_spacing_m**2, 0.0))
+            advice = (
+                f"fly lower (below {highest:.1f} m at this spacing) or space the scan lines closer"
+                if highest > 0
+                else f"space the scan lines closer: below {self.wur.range_m:g} m, the radio's "
+                "range, even at 0 m altitude"
+            )
             raise ValueError(
                 f"`scan_spacing_m` ({self.scan_spacing_m:g} m) must be below the wake-up radio's "
                 f"ground range ({self.wur_ground_range_m:.1f} m at `altitude_m` "
-                f"{self.altitude_m:g} m): fly lower (below {highest:.1f} m at this spacing) "
-                "or space the scan lines closer"
+                f"{self.altitude_m:g} m): {advice}"
             )
         lines = math.ceil(self.area_m[0] / self.scan_spacing_m)
         if lines > MAX_SCAN_LINES:
