@@ -149,10 +149,7 @@ def fix_weights(
     if config is not None and not isinstance(config, MissionConfig):
         raise TypeError(f"`config` must be a MissionConfig, got {type(config).__name__}")
     cfg = config or MissionConfig()
-    times = [r.time_s for r in records]
-    span = max(times) - min(times) if times else 0.0
-    gps = relative_gps_sigma_m(cfg.gps_rmse_m / np.sqrt(2.0), cfg.gps_tau_s, span)
-    sigma = np.sqrt(range_sigmas_m(records, cfg) ** 2 + gps**2)
+    sigma = np.sqrt(range_sigmas_m(records, cfg) ** 2 + gps_sigma_m(records, cfg) ** 2)
     return {"sigma_m": [float(v) for v in sigma]}
 
 
