@@ -6,6 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from uwbloc.hardware.dw1000 import TIMESTAMP_TICK_M
 from uwbloc.hardware.node_energy import NodeState
 from uwbloc.hardware.node_protocol import TRANSITIONS, TRANSITIONS_NODE_SLEEP
 from uwbloc.hardware.wakeup_radio import WakeUpLink
@@ -241,7 +242,8 @@ def test_an_assumed_nlos_share_widens_the_slant_sigma():
     from uwbloc.simulation.records import NLOS_BIAS_M, slant_sigma_m
 
     los = MissionConfig()
-    assert slant_sigma_m(los) == pytest.approx(np.hypot(los.range_sigma_m, los.antenna_residual_m))
+    terms = (los.range_sigma_m, los.antenna_residual_m, TIMESTAMP_TICK_M)
+    assert slant_sigma_m(los) == pytest.approx(np.sqrt(np.sum(np.square(terms))))
     nlos = MissionConfig(assumed_nlos_share=0.3)
     expected = np.sqrt(slant_sigma_m(los) ** 2 + 0.3 * 0.7 * NLOS_BIAS_M**2)
     assert slant_sigma_m(nlos) == pytest.approx(expected)
@@ -249,13 +251,43 @@ def test_an_assumed_nlos_share_widens_the_slant_sigma():
         MissionConfig(assumed_nlos_share=0.6)
 
 
+_NOISELESS = {
+    "range_sigma_m": 0.0,
+    "clock_offset_ppm": 0.0,
+    "antenna_residual_m": 0.0,
+    "baro_sigma_m": 0.0,
+    "baro_bias_sigma_m": 0.0,
+    "gps_rmse_m": 0.0,
+}
+
+
+def test_a_model_without_noise_keeps_a_finite_sigma_for_the_clock_bias():
+    """Every noise at zero but the 20 ppm clocks: their DS-TWR bias (below 1 mm) failed the
+    chi-square gate of a zero sigma, and nodes cost 26-88 mJ in 1-3 attempts (seed 3). One
+    timestamp tick in the slant sigma absorbs it: one attempt each, the noiseless cost."""
+    from uwbloc.simulation.records import slant_sigma_m
+
+    noiseless = MissionConfig(**_NOISELESS)
+    assert slant_sigma_m(noiseless) == pytest.approx(TIMESTAMP_TICK_M)
+    clocks = run_mission(MissionConfig(**{**_NOISELESS, "clock_offset_ppm": 20.0}), rng=3)
+    baseline = run_mission(noiseless, rng=3)
+    assert [n.attempts for n in clocks.nodes] == [1] * len(clocks.nodes)
+    assert all(n.status == "delivered" and n.error_m < 0.01 for n in clocks.nodes)
+    energy = [n.energy_mj for n in clocks.nodes]
+    assert np.mean(energy) == pytest.approx(np.mean([n.energy_mj for n in baseline.nodes]), rel=0.1)
+
+
 def test_assuming_the_nlos_share_keeps_biased_near_overhead_fixes_out():
     """10 % NLOS, seed 96: a node 5.38 m off was reported with a 2.5 m radius (its ranges from
     3-5 m beside the node, one biased). Assuming that share, the drone widens its sigmas, plans
-    and gates with them, and the node is found within 1 m."""
+    and gates with them, and every node is found within its own 95 % radius."""
     faults = FaultConfig(nlos_probability=0.1)
     blind = run_mission(MissionConfig(faults=faults), rng=96)
     aware = run_mission(MissionConfig(faults=faults, assumed_nlos_share=0.1), rng=96)
     assert max(n.error_m for n in blind.nodes if n.found) > MAX_ERROR_M
-    assert max(n.error_m for n in aware.nodes if n.found) < 1.0
+    blind_worst = max((n for n in blind.nodes if n.found), key=lambda n: n.error_m)
+    assert blind_worst.error_m > blind_worst.uncertainty_95_m
+    found = [n for n in aware.nodes if n.found]
+    assert len(found) == len(aware.nodes)
+    assert all(n.error_m <= min(n.uncertainty_95_m, MAX_ERROR_M) for n in found)
     _conserved(aware)

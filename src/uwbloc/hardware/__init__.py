@@ -13,6 +13,7 @@ from uwbloc.hardware.duty_cycle import (
 )
 from uwbloc.hardware.dw1000 import (
     SPEED_OF_LIGHT_M_S,
+    TIMESTAMP_TICK_M,
     DsTwrTimeline,
     RangingErrorModel,
     data_frame_duration_s,
@@ -62,6 +63,7 @@ __all__ = [
     "HARDWARE_PROFILES",
     "POWER_W",
     "SPEED_OF_LIGHT_M_S",
+    "TIMESTAMP_TICK_M",
     "TRANSITIONS",
     "TRANSITIONS_NODE_SLEEP",
     "Action",

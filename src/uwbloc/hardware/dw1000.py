@@ -35,6 +35,7 @@ from uwbloc._validation import check_choice, check_int, check_positive_scalar
 
 __all__ = [
     "SPEED_OF_LIGHT_M_S",
+    "TIMESTAMP_TICK_M",
     "UWB_US_S",
     "DataRate",
     "DsTwrTimeline",
@@ -51,6 +52,9 @@ __all__ = [
 SPEED_OF_LIGHT_M_S = 299_792_458.0
 #: One "UWB microsecond", the DW1000's delayed-TX time unit (499.2 MHz x 512 ticks).
 UWB_US_S = 1.0256e-6
+#: One tick of the DW1000's 40-bit timestamps (1 / (128 x 499.2 MHz) = 15.65 ps, DW1000 User
+#: Manual Sec. 3.3), as a distance: the finest a range is ever resolved, ~4.7 mm.
+TIMESTAMP_TICK_M = SPEED_OF_LIGHT_M_S / (128 * 499.2e6)
 _T_SHR_S = 1018e-9
 _RATES = {"110k": (8206e-9, 8206e-9), "6.8M": (1026e-9, 129e-9)}
 _SFD = {"110k": 64, "6.8M": 8}

@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from uwbloc.hardware.dw1000 import RangingErrorModel
+from uwbloc.hardware.dw1000 import TIMESTAMP_TICK_M, RangingErrorModel
 from uwbloc.simulation._gates import ground_range_sigma_m, relative_gps_sigma_m
 from uwbloc.simulation.config import MissionConfig
 
@@ -110,10 +110,20 @@ def slant_sigma_m(config: MissionConfig) -> float:
     +0.5 m, :class:`~uwbloc.hardware.dw1000.RangingErrorModel`), ``p (1 - p) b^2``: near overhead
     a biased slant range moves the ground range by ``b z / r``, which no residual test with three
     or four ranges sees; the wider sigma makes such fixes fail the precision gate instead.
+
+    One DW1000 timestamp tick (:data:`~uwbloc.hardware.dw1000.TIMESTAMP_TICK_M`, 4.7 mm) is
+    always added in quadrature: it bounds what no setting removes - the timestamps' resolution
+    and the DS-TWR clock-offset bias (at most ``ppm`` x range, 3 mm at 20 ppm and 150 m) - so
+    a model with every noise set to zero still gives the gates a finite sigma (it changes the
+    default 0.112 m by 0.1 mm).
     """
     share = config.assumed_nlos_share
     nlos_var = share * (1.0 - share) * NLOS_BIAS_M**2
-    return float(np.sqrt(config.range_sigma_m**2 + config.antenna_residual_m**2 + nlos_var))
+    return float(
+        np.sqrt(
+            config.range_sigma_m**2 + config.antenna_residual_m**2 + nlos_var + TIMESTAMP_TICK_M**2
+        )
+    )
 
 
 def range_sigmas_m(records: Sequence[RangingRecord], config: MissionConfig) -> np.ndarray:
