@@ -20,6 +20,7 @@ import contextlib
 import io
 import json
 
+import numpy as np
 from bench_mission_faults import check_nodes, mission_json
 
 from uwbloc.cli.main import main as uwbloc_main
@@ -37,16 +38,18 @@ def energy_json(*flags: str):
 
 
 def summary(flags: list[str], seeds: range, requested: float) -> dict:
-    errors, energy, ok = [], [], True
+    errors, energy, alphas, ok = [], [], [], True
     for seed in seeds:
         c = check_nodes(mission_json(*flags, "--seed", str(seed)), requested)
         errors += c["errors_m"]
         energy += c["energy_mj"]
+        alphas += c["alpha_sums_deg"]
         ok &= c["alpha_ok"] and c["delivered"] == c["nodes"]
     return {
         "mean_error_m": sum(errors) / len(errors),
         "mean_energy_mj": sum(energy) / len(energy),
         "all_delivered_and_guaranteed": ok,
+        "alpha_sum_deg": np.percentile(alphas, [0, 5, 50, 95]),
     }
 
 
@@ -75,6 +78,11 @@ def main() -> None:
             f"{label:<22} seeds 1..{args.seeds}: mean node energy {s['mean_energy_mj']:6.2f} mJ, "
             f"mean error {s['mean_error_m']:.3f} m, all delivered with alpha >= guaranteed >= "
             f"{requested:g}: {s['all_delivered_and_guaranteed']}"
+        )
+        low, p5, median, p95 = s["alpha_sum_deg"]
+        print(
+            f"{'':<22} achieved alpha sum: median {median:.0f} deg, 5 %-95 % {p5:.0f}-{p95:.0f}, "
+            f"least {low:.1f}"
         )
     worst = 0.0
     for row in energy_json("--table3"):

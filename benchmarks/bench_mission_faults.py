@@ -40,12 +40,12 @@ def check_nodes(report: dict, requested_deg: float) -> dict:
         "delivered": sum(n["status"] == "delivered" for n in nodes),
         "conserved": all(
             not n["data_lost"]
-            and n["data_delivered_bytes"] <= n["data_collected_bytes"]
-            and n["data_delivered_bytes"] + n["data_held_bytes"] >= n["data_collected_bytes"]
+            and n["data_delivered_bytes"] + n["data_held_bytes"] == n["data_collected_bytes"]
             for n in nodes
         ),
         "max_error_m": max((n["error_m"] for n in found), default=0.0),
         "errors_m": [n["error_m"] for n in found],
+        "alpha_sums_deg": [n["alpha_sum_deg"] for n in found],
         "alpha_ok": all(
             n["alpha_sum_deg"] >= n["guaranteed_alpha_sum_deg"] >= requested_deg for n in found
         ),
