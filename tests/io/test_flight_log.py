@@ -36,7 +36,7 @@ def test_fwf_round_trip(tmp_path):
     rng = np.random.default_rng(0)
     n = 50
     t = np.sort(rng.uniform(0, 100, n))
-    z = rng.uniform(1, 60, n)
+    z = 30.0 + 20.0 * np.sin(t / 20.0)  # a range a flight can change (no jumps)
     alt = rng.uniform(0, 20, n)
     # A track a drone can fly (random fixes 100 m apart every 2 s would be GPS glitches).
     lat, lon = 47 + np.sort(rng.uniform(0, 1e-4, n)), 8 + np.sort(rng.uniform(0, 1e-4, n))
@@ -102,6 +102,7 @@ def test_sentinel_rows_are_dropped_and_counted(tmp_path):
         "range_65535_mm": 1,
         "duplicate_row": 0,
         "gps_jump": 0,
+        "range_jump": 0,
     }
     assert log.lost_packets == 0
     assert log.line_number.tolist() == [2, 3, 5, 7, 8, 9]
@@ -165,8 +166,10 @@ def test_headed_csv_reads_case_and_bom_insensitively(tmp_path):
         "time_out_of_order": 0,
         "range_0_mm": 1,
         "gps_0_0": 1,
+        "range_65535_mm": 0,
         "duplicate_row": 0,
         "gps_jump": 0,
+        "range_jump": 0,
     }
     assert log.line_number.tolist() == [3, 6]
     np.testing.assert_array_equal(log.slant_range_m, [20.0, 22.0])

@@ -16,7 +16,9 @@ FRAME = EnuFrame(47.0, 8.0)
 
 def _write(tmp_path, east, north, alt, slant, yaw, marks=None):
     lat, lon = FRAME.to_geodetic(np.asarray(east, float), np.asarray(north, float))
-    t = 0.02 * np.arange(len(slant))
+    # One row a second: the ranges below change by metres from row to row, which at FWF's
+    # 50 Hz would be range jumps (a flight changes a range no faster than it flies).
+    t = 1.0 * np.arange(len(slant))
     path = tmp_path / "log.csv"
     path.write_text(fwf_log_text(t, slant, alt, lat, lon, yaw, waypoint_mark=marks))
     return read_flight_log(path)

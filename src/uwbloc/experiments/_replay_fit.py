@@ -1,16 +1,18 @@
-"""The replay's fit helpers: the slant-range bias, each residual's sigma, the fit warning and
-the slant-domain fit."""
+"""The replay's fit helpers: the slant-range bias (given or fitted), each residual's sigma, the
+fit warning and the slant-domain fit."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 from scipy.optimize import least_squares
 
 from uwbloc._validation import FloatArray, check_choice, check_positive_scalar
-from uwbloc.io.flight_waypoints import LogWaypoints
+from uwbloc.io.flight_log import FlightLog
+from uwbloc.io.flight_waypoints import LogWaypoints, log_waypoints
 from uwbloc.localization.multilateration import localize
 from uwbloc.localization.result import LocalizationResult
 from uwbloc.localization.uncertainty import DEFAULT_RANGE_SIGMA_M
@@ -19,6 +21,13 @@ from uwbloc.localization.uncertainty import DEFAULT_RANGE_SIGMA_M
 #: this many times their sigma (robust scale 1.4826 median |res / sigma|): well above the ~1.3
 #: correlated GPS drift gives, well below a second node mixed in (~7) or a GPS glitch (~20).
 MAX_RESIDUAL_SCALE = 2.5
+#: Largest range bias the fit may find before the log is refused (m): a DW1000's antenna-delay
+#: residual and its received-power bias are tens of centimetres (Decawave APS011); a fitted
+#: offset of metres is the fit absorbing something else - ranges in another unit, a barometer
+#: not zeroed on the ground, a GPS step - into a plausible-looking estimate.
+MAX_ESTIMATED_BIAS_M = 2.0
+#: Fewest way-points the range-bias fit (3 unknowns) accepts.
+MIN_BIAS_WAYPOINTS = 10
 #: With ``robust=True``, ``FlightReplay.fit_warning`` is raised where more than this share of
 #: the ranges was rejected: NLOS on one range in ten rejects ~12 %, a second node interleaved
 #: ~33 % (and then the fit may have kept the wrong node's).
@@ -74,6 +83,39 @@ def estimate_slant_bias(wp: LogWaypoints, start_m: FloatArray, sigma_m: float) -
     if not fit.success or not np.all(np.isfinite(fit.x)):
         raise ValueError("the range-bias fit did not converge; pass a known `range_bias_m`")
     return float(fit.x[2])
+
+
+def resolve_range_bias(
+    log: FlightLog, range_bias_m: Any, select: str, slant_sigma_m: float, method: str
+) -> float:
+    """``replay_flight``'s ``range_bias_m`` as metres: given, or fitted (``"estimate"``, and
+    ``"auto"`` for ``select="new-fix"`` with :data:`MIN_BIAS_WAYPOINTS` way-points or more).
+
+    A fitted bias beyond :data:`MAX_ESTIMATED_BIAS_M` is a ``ValueError``.
+    """
+    if isinstance(range_bias_m, str) and range_bias_m in ("auto", "estimate"):
+        every = log_waypoints(log, select=select, slant_sigma_m=slant_sigma_m, short_slant="clip")
+        if range_bias_m == "auto":
+            if select != "new-fix" or every.n_waypoints < MIN_BIAS_WAYPOINTS:
+                return 0.0
+        elif every.n_waypoints < MIN_BIAS_WAYPOINTS:
+            raise ValueError(
+                f"estimating the range bias needs at least {MIN_BIAS_WAYPOINTS} way-points; "
+                f"{log.source!r} has {every.n_waypoints} (pass a known `range_bias_m`)"
+            )
+        first = localize(every.waypoints.positions_m, every.waypoints.ranges_m, method=method)
+        bias = estimate_slant_bias(every, np.asarray(first.position_m), slant_sigma_m)
+        if abs(bias) > MAX_ESTIMATED_BIAS_M:
+            raise ValueError(
+                f"{log.source!r}: the fitted range bias is {bias:+.2f} m, beyond "
+                f"+-{MAX_ESTIMATED_BIAS_M:g} m (a DW1000's is tens of centimetres): ranges in "
+                "another unit (mm vs m), a barometer not zeroed on the ground or a GPS step? "
+                "Check the log, or pass a known `range_bias_m` to replay it"
+            )
+        return bias
+    if isinstance(range_bias_m, int | float) and not isinstance(range_bias_m, bool):
+        return float(range_bias_m)
+    raise ValueError(f"`range_bias_m` must be a number or 'estimate', got {range_bias_m!r}")
 
 
 def residual_sigma(

@@ -36,12 +36,15 @@ import numpy as np
 
 from uwbloc._validation import FloatArray, check_int, check_positive_scalar
 from uwbloc.experiments._replay_fit import (
+    MAX_ESTIMATED_BIAS_M,
     MAX_REJECTED_SHARE,
     MAX_RESIDUAL_SCALE,
+    MIN_BIAS_WAYPOINTS,
     check_fit_options,
     estimate_slant_bias,
     fit_warning,
     residual_sigma,
+    resolve_range_bias,
     robust_residual_scale,
     slant_fit,
 )
@@ -56,6 +59,7 @@ __all__ = [
     "CHI2_95_2D",
     "DEFAULT_BARO_SIGMA_M",
     "DEFAULT_GPS_SIGMA_M",
+    "MAX_ESTIMATED_BIAS_M",
     "MAX_REJECTED_SHARE",
     "MAX_REPLAY_WAYPOINTS",
     "MAX_RESIDUAL_SCALE",
@@ -73,8 +77,6 @@ DEFAULT_BARO_SIGMA_M = 0.1
 CHI2_95_2D = -2.0 * math.log(0.05)
 #: Largest window size accepted.
 MAX_REPLAY_WAYPOINTS = 50
-#: Fewest way-points the range-bias fit (3 unknowns) accepts.
-MIN_BIAS_WAYPOINTS = 10
 
 
 @dataclass(frozen=True, eq=False)
@@ -300,7 +302,8 @@ def replay_flight(
         Slant offset to remove, or ``"estimate"`` to fit it to the whole flight. ``"auto"``
         (default): estimate it for ``select="new-fix"`` when the flight has at least
         :data:`MIN_BIAS_WAYPOINTS` way-points, else 0 (a simulated drone's marked way-points
-        are replayed as it used them).
+        are replayed as it used them). A fitted bias beyond :data:`MAX_ESTIMATED_BIAS_M` is a
+        ``ValueError`` (pass a known offset to replay such a log anyway).
     select : {"new-fix", "marked"}
         Way-point selection (see :mod:`uwbloc.io.flight_waypoints`). ``"marked"`` replays a
         simulated drone's own way-points with its own estimator: its weights (FWF column 3 of
@@ -345,25 +348,7 @@ def replay_flight(
     check_fit_options(robust, method, domain, baro_sigma_m, select)
     if truth_ahead_m is not None:
         check_positive_scalar(truth_ahead_m, "truth_ahead_m", allow_zero=True)
-    bias = 0.0
-    if range_bias_m == "auto":
-        every = log_waypoints(log, select=select, slant_sigma_m=slant_sigma_m, short_slant="clip")
-        wanted = select == "new-fix" and every.n_waypoints >= MIN_BIAS_WAYPOINTS
-        range_bias_m = "estimate" if wanted else 0.0
-    if range_bias_m == "estimate":
-        every = log_waypoints(log, select=select, slant_sigma_m=slant_sigma_m, short_slant="clip")
-        if every.n_waypoints < MIN_BIAS_WAYPOINTS:
-            raise ValueError(
-                f"estimating the range bias needs at least {MIN_BIAS_WAYPOINTS} way-points; "
-                f"{log.source!r} has {every.n_waypoints} (pass a known `range_bias_m`)"
-            )
-        every = log_waypoints(log, select=select, slant_sigma_m=slant_sigma_m, short_slant="clip")
-        first = localize(every.waypoints.positions_m, every.waypoints.ranges_m, method=method)
-        bias = estimate_slant_bias(every, np.asarray(first.position_m), slant_sigma_m)
-    elif isinstance(range_bias_m, int | float) and not isinstance(range_bias_m, bool):
-        bias = float(range_bias_m)
-    else:
-        raise ValueError(f"`range_bias_m` must be a number or 'estimate', got {range_bias_m!r}")
+    bias = resolve_range_bias(log, range_bias_m, select, slant_sigma_m, method)
     wp = log_waypoints(log, select=select, slant_sigma_m=slant_sigma_m, range_bias_m=bias)
     truth = None
     if truth_ahead_m is not None:

@@ -5,8 +5,9 @@ What is dropped and why is described in :mod:`uwbloc.io.flight_log`.
 
 from __future__ import annotations
 
+import itertools
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -23,6 +24,12 @@ from uwbloc.io.flight_log import (
 # glitch piece of the track may hold before the log is refused instead.
 _GPS_JUMP_MARGIN_M = 10.0
 _GPS_GLITCH_SHARE = 0.10
+# Range noise, NLOS bias (+0.5 m, FWF Sec. 6) and multipath allowed on top of the speed limit
+# between consecutive ranges (metres); how many pieces back a piece of a track may join.
+_RANGE_JUMP_MARGIN_M = 2.0
+_CHAIN_LOOKBACK = 64
+# A first or last row this far (s) from its neighbour, and 10 times any other gap, is glitched.
+_LONE_ROW_GAP_S = 10.0
 _EARTH_RADIUS_M = 6_371_008.8
 # Lost packets: rows either side of a gap whose ranging period it is read with, and the longest
 # gap (in exchanges) whose counter wraps are counted (its time tolerance then reaches 64).
@@ -97,7 +104,12 @@ def build_log(
             "time must not go backwards (two logs joined?)"
         )
     ordered = ~misplaced
-    lost = None if counter is None else _lost_packets(counter[ordered], time_s[ordered])
+    lost = None
+    if counter is not None:
+        # A misplaced row's packet arrived (only its timestamp is wrong): where its counter
+        # fills a hole of the rows around it, that hole is no loss.
+        lost = _lost_packets(counter[ordered], time_s[ordered])
+        lost -= _holes_filled(counter, order, np.flatnonzero(misplaced))
     same = np.zeros(time_s.shape, dtype=bool)
     same[1:] = True
     columns = [time_s, slant_range_m, altitude_m, latitude_deg, longitude_deg]
@@ -122,6 +134,10 @@ def build_log(
         )
         counts["gps_jump"] = int(np.count_nonzero(glitch))
         dropped |= glitch
+    if not np.all(dropped) and max_speed_m_s != math.inf:
+        jumped = _range_jumps(time_s, slant_range_m, ~dropped, max_speed_m_s)
+        counts["range_jump"] = int(np.count_nonzero(jumped))
+        dropped |= jumped
     keep = ~dropped
     # The barometer is good on rows without a GPS fix or a range: the ground phase is read
     # over them too (a first fix during the climb must not make the climb the ground).
@@ -167,6 +183,14 @@ def _out_of_order(time_s: np.ndarray) -> np.ndarray:
     odd[1:-1] = ((cur > nxt) & (prev <= nxt)) | ((cur < prev) & (nxt >= prev))
     odd[0] = t[0] > t[1] and t[1] <= t[2]
     odd[-1] = t[-1] < t[-2] and t[-3] <= t[-2]
+    # The first or last row has one neighbour to disagree with: its time is glitched when its
+    # gap to it is over 10 s and 10 times any other gap in the log (a 32-bit timestamp on the
+    # last row stretched a 4-minute log to 12 hours).
+    gaps = np.diff(t)
+    if t.size > 3:
+        inner = np.max(np.abs(gaps[1:-1]))
+        odd[0] |= bool(gaps[0] > max(_LONE_ROW_GAP_S, 10.0 * inner))
+        odd[-1] |= bool(gaps[-1] > max(_LONE_ROW_GAP_S, 10.0 * inner))
     # Two neighbours out of order with each other: either could be the odd one. Keep the one
     # closer to where the rows around the pair put it (evenly spaced between them).
     for k in np.flatnonzero(odd[:-1] & odd[1:]):
@@ -210,6 +234,22 @@ def _lost_packets(counter: np.ndarray, time_s: np.ndarray) -> int:
     return int(np.sum(counted)) + extra
 
 
+def _holes_filled(counter: np.ndarray, order: np.ndarray, misplaced: np.ndarray) -> int:
+    """Misplaced rows whose counter is one the ordered rows near them skip (mod 256)."""
+    filled = 0
+    for m in misplaced:
+        at = int(np.searchsorted(order, m))
+        near = counter[order[max(0, at - 8) : at + 8]].astype(np.int64)
+        skipped = {
+            int((a + k) % 256)
+            for a, b in itertools.pairwise(near)
+            for k in range(1, int((b - a) % 256))
+            if (b - a) % 256 <= 16
+        }
+        filled += int(counter[m]) in skipped
+    return filled
+
+
 def _distance_m(lat1: Any, lon1: Any, lat2: Any, lon2: Any) -> Any:
     """Great-circle distance (haversine, spherical Earth): plenty for metre-level jumps."""
     p1, p2 = np.radians(lat1), np.radians(lat2)
@@ -218,6 +258,55 @@ def _distance_m(lat1: Any, lon1: Any, lat2: Any, lon2: Any) -> Any:
         + np.cos(p1) * np.cos(p2) * np.sin(np.radians(lon2 - lon1) / 2) ** 2
     )
     return 2.0 * _EARTH_RADIUS_M * np.arcsin(np.sqrt(np.clip(half, 0.0, 1.0)))
+
+
+def _consistent_chain(
+    time_s: np.ndarray,
+    coords: tuple[np.ndarray, ...],
+    distance_m: Callable[..., np.ndarray],
+    weight: np.ndarray,
+    speed_m_s: float,
+    margin_m: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The heaviest chain of track pieces the flight could have flown, and where it broke.
+
+    Points in time order: ``time_s`` (P,), coordinates ``coords`` (arrays of shape (P,)),
+    ``weight`` (P,) rows each; ``distance_m(a, b)`` broadcasts over two coordinate tuples. The
+    track breaks between consecutive points further apart than ``speed_m_s`` times their time
+    gap plus ``margin_m``; the unbroken runs are pieces, and a piece may follow an earlier one
+    (at most :data:`_CHAIN_LOOKBACK` back) when its first point is reachable from that piece's
+    last. The chain with the most weight is kept: a glitch that lasts (a GPS offset for 10 s, a
+    run of sentinel ranges) is skipped whole, not rejoined as soon as enough time has passed to
+    explain its jump.
+
+    Returns the kept mask (P,), the breaks (index of the point before each) and their jumps (m).
+    """
+    n = time_s.size
+
+    def at(index: Any) -> tuple[np.ndarray, ...]:
+        return tuple(c[index] for c in coords)
+
+    step_m = distance_m(at(slice(None, -1)), at(slice(1, None)))
+    breaks = np.flatnonzero(step_m > speed_m_s * np.diff(time_s) + margin_m)
+    if breaks.size == 0:
+        return np.ones(n, dtype=bool), breaks, step_m[breaks]
+    starts, ends = np.r_[0, breaks + 1], np.r_[breaks, n - 1]
+    best = np.add.reduceat(weight.astype(float), starts)
+    previous = np.full(starts.size, -1)
+    for j in range(1, starts.size):
+        earlier = np.arange(max(0, j - _CHAIN_LOOKBACK), j)
+        last = ends[earlier]
+        gap_s = time_s[starts[j]] - time_s[last]
+        reach = distance_m(at(last), at(starts[j])) <= speed_m_s * gap_s + margin_m
+        if np.any(reach):
+            joinable = earlier[reach]
+            previous[j] = joinable[np.argmax(best[joinable])]
+            best[j] += best[previous[j]]
+    chosen = np.zeros(starts.size, dtype=bool)
+    j = int(np.argmax(best))
+    while j >= 0:
+        chosen[j], j = True, int(previous[j])
+    return np.repeat(chosen, ends - starts + 1), breaks, step_m[breaks]
 
 
 def _gps_glitches(
@@ -229,54 +318,59 @@ def _gps_glitches(
     line_number: np.ndarray,
     where: str,
 ) -> np.ndarray:
-    """Rows (of ``valid`` ones) whose GPS fix the flight could not have reached in time."""
+    """Rows (of ``valid`` ones) off the longest GPS track the flight could have flown."""
     rows = np.flatnonzero(valid)
     lat, lon, t = lat_deg[rows], lon_deg[rows], time_s[rows]
     new = np.ones(rows.size, dtype=bool)
     new[1:] = (lat[1:] != lat[:-1]) | (lon[1:] != lon[:-1])
     first = np.flatnonzero(new)  # first row of each segment (one fix repeated)
-    s_lat, s_lon, t_first = lat[first], lon[first], t[first]
-
-    def reachable(a: int, b: int) -> bool:
-        # Between the epochs the two fixes first appear at: a GPS reports a position once per
-        # update, so a fix covers the flight since the previous one (1 s at 1 Hz), not the one
-        # ranging period between the last row of one fix and the first of the next.
-        gap_s = abs(t_first[b] - t_first[a])
-        limit = max_speed_m_s * gap_s + _GPS_JUMP_MARGIN_M
-        return bool(_distance_m(s_lat[a], s_lon[a], s_lat[b], s_lon[b]) <= limit)
-
-    step_m = _distance_m(s_lat[:-1], s_lon[:-1], s_lat[1:], s_lon[1:])
-    limit_m = max_speed_m_s * np.diff(t_first) + _GPS_JUMP_MARGIN_M
-    breaks = np.flatnonzero(step_m > limit_m)
+    segment_rows = np.diff(np.r_[first, rows.size])
+    # Times are the epochs the fixes first appear at: a GPS reports a position once per update,
+    # so a fix covers the flight since the previous one (1 s at 1 Hz), not the one ranging
+    # period between the last row of one fix and the first of the next.
+    t_first = t[first]
+    kept, breaks, jumps = _consistent_chain(
+        t_first,
+        (lat[first], lon[first]),
+        lambda a, b: _distance_m(a[0], a[1], b[0], b[1]),
+        segment_rows,
+        max_speed_m_s,
+        _GPS_JUMP_MARGIN_M,
+    )
     glitch = np.zeros(time_s.shape, dtype=bool)
     if breaks.size == 0:
         return glitch
-    # The longest unbroken piece is trusted; walk out of it both ways, keeping each fix the
-    # last kept one could have reached: a glitch is skipped, the flight after it rejoins.
-    edges = np.r_[0, breaks + 1, first.size]
-    sizes = np.diff(np.r_[first, rows.size][edges])
-    longest = int(np.argmax(sizes))
-    start, end = int(edges[longest]), int(edges[longest + 1]) - 1
-    kept = np.zeros(first.size, dtype=bool)
-    kept[start : end + 1] = True
-    ref = end
-    for k in range(end + 1, first.size):
-        if reachable(ref, k):
-            kept[k], ref = True, k
-    ref = start
-    for k in range(start - 1, -1, -1):
-        if reachable(k, ref):
-            kept[k], ref = True, k
-    segment_rows = np.diff(np.r_[first, rows.size])
     off = int(np.sum(segment_rows[~kept]))
     if off > _GPS_GLITCH_SHARE * rows.size:
         k = int(breaks[0])
         raise ValueError(
             f"{where} line {int(line_number[rows[first[k + 1]]])}: the GPS fix jumps "
-            f"{step_m[k]:.0f} m in {t_first[k + 1] - t_first[k]:.2f} s (faster than "
+            f"{jumps[0]:.0f} m in {t_first[k + 1] - t_first[k]:.2f} s (faster than "
             f"max_speed_m_s = {max_speed_m_s:g} m/s), and {off} of {rows.size} rows lie off the "
             "longest consistent track: two flights joined, or a GPS that cannot be trusted "
             "(max_speed_m_s=math.inf turns the test off)"
         )
     glitch[rows[np.repeat(~kept, segment_rows)]] = True
     return glitch
+
+
+def _range_jumps(
+    time_s: np.ndarray, slant_range_m: np.ndarray, valid: np.ndarray, max_speed_m_s: float
+) -> np.ndarray:
+    """Rows (of ``valid`` ones) whose range the flight could not have changed to in time.
+
+    A range to a node on the ground changes no faster than the drone flies; a jump of more is a
+    corrupt value (a 32-bit "no range", a range logged in another unit, a multipath outlier).
+    """
+    rows = np.flatnonzero(valid)
+    kept, _, _ = _consistent_chain(
+        time_s[rows],
+        (slant_range_m[rows],),
+        lambda a, b: np.abs(a[0] - b[0]),
+        np.ones(rows.size),
+        max_speed_m_s,
+        _RANGE_JUMP_MARGIN_M,
+    )
+    jumped = np.zeros(time_s.shape, dtype=bool)
+    jumped[rows[~kept]] = True
+    return jumped

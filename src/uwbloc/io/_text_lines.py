@@ -3,6 +3,7 @@ comments skipped) and what reads as a number."""
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from pathlib import Path
 
 
@@ -12,14 +13,17 @@ def data_lines(file: Path, where: str) -> list[tuple[int, str]]:
     ``where`` names the file in error messages (e.g. ``"`path` 'log.csv'"``). Raises
     ``ValueError`` for text that is not UTF-8.
     """
+    return list(iter_data_lines(file, where))
+
+
+def iter_data_lines(file: Path, where: str) -> Iterator[tuple[int, str]]:
+    """:func:`data_lines` one line at a time (a large log is never held as Python strings)."""
     # utf-8-sig: a byte-order mark before the header is dropped, not read into the first name.
     try:
         with file.open(newline="", encoding="utf-8-sig") as handle:
-            return [
-                (number, text)
-                for number, text in enumerate(handle, start=1)
-                if text.strip() and not text.lstrip().startswith("#")
-            ]
+            for number, text in enumerate(handle, start=1):
+                if text.strip() and not text.lstrip().startswith("#"):
+                    yield number, text
     except UnicodeDecodeError as exc:
         raise ValueError(
             f"{where} is not UTF-8 text (byte {exc.start}: a binary file, or another encoding? "

@@ -14,10 +14,12 @@ Rows the ranging hardware or the GPS flagged as invalid are dropped and counted 
 :attr:`FlightLog.dropped_rows` (never silently): a range of 0 or 65 535 mm (the DW1000 driver's
 "no range" values), a GPS fix of exactly 0/0 (no fix yet), an exact copy of the previous row
 (``"duplicate_row"``: a packet logged twice would count twice in the fit), GPS glitches
-(``"gps_jump"``, below), a single row whose time breaks the order of its neighbours
-(``"time_out_of_order"``: a stale or glitched timestamp; of two neighbours out of order, the
-one further from where the rows around them place it) and, in FWF logs, a truncated last line
-(``"truncated_last_line"``: a logger stopped mid-write). Anything else that is not a
+(``"gps_jump"``, below), ranges the flight could not have changed to (``"range_jump"``,
+below), a single row whose time breaks the order of its neighbours (``"time_out_of_order"``: a
+stale or glitched timestamp; of two neighbours out of order, the one further from where the
+rows around them place it; also a first or last row more than 10 s, and ten times any other
+gap, from its neighbour) and a truncated last line (``"truncated_last_line"``: a logger
+stopped mid-write). Anything else that is not a
 well-formed row - a wrong column count, a text cell, a NaN, a time going backwards for more
 than one row, a latitude outside [-90, 90] - is a ``ValueError`` naming the file, the line and
 the column.
@@ -26,16 +28,26 @@ GPS glitches. A single corrupt fix (a latitude of 0, latitude and longitude swap
 kilometre) would move the estimate with it, by up to thousands of kilometres. Consecutive rows
 repeating one fix form a segment; where going from one segment to the next would take more than
 ``max_speed_m_s`` (30 m/s, above any multirotor's ground speed) plus 10 m of GPS noise, the track
-breaks there. The longest piece (most rows) is the flight; the other pieces are dropped as
-``"gps_jump"`` when together they hold at most 10 % of the rows, and the log is refused with the
-line of the first break otherwise (two flights joined, or a GPS that cannot be trusted).
-``max_speed_m_s=math.inf`` turns the test off.
+breaks there. A piece may follow an earlier one (up to 64 pieces back) whose last fix its first
+could have been reached from; the chain of pieces with the most rows is the flight, so a glitch
+that lasts (a GPS 100 m off for 10 s) is dropped whole rather than rejoined once enough time
+has passed to explain its jump. The pieces off the chain are dropped as ``"gps_jump"`` when
+together they hold at most 10 % of the rows, and the log is refused with the line of the first
+break otherwise (two flights joined, or a GPS that cannot be trusted).
+
+Range jumps. A range to a node on the ground changes no faster than the drone flies: the same
+chain test over the ranges, with ``max_speed_m_s`` plus 2 m (noise, FWF's +0.5 m NLOS bias,
+multipath), drops a corrupt value - a 32-bit "no range", a run of a 16-bit one, a spike - as
+``"range_jump"`` (never a refusal: NLOS-heavy logs hold many). ``max_speed_m_s=math.inf`` turns
+both tests off.
 
 Lost packets. The FWF counter is mod 256: a gap of more than 255 exchanges would read as a few.
 A step whose time could hide a wrap is read with the ranging period around it (the median of
 100 steps either side), and the multiple of 256 that reconciles counter and time is added when
 they agree to a few periods; a contiguous counter over a long gap is a pause, not a loss, and
-gaps longer than 12,800 exchanges (4 min at 54 Hz) are read as pauses too.
+gaps longer than 12,800 exchanges (4 min at 54 Hz) are read as pauses too. A row dropped for
+its timestamp still arrived: where its counter fills a hole of the rows around it, that hole is
+no loss.
 
 The ground reading is found over every row in time order, also those dropped for want of a
 GPS fix or a range (their barometer is good): a first fix during the climb does not make the
@@ -177,8 +189,8 @@ class FlightLog:
         format has no counter.
     dropped_rows : dict
         Rows read but dropped, by reason (``"range_0_mm"``, ``"range_65535_mm"``,
-        ``"gps_0_0"``, ``"duplicate_row"``, ``"gps_jump"``, ``"time_out_of_order"``,
-        ``"truncated_last_line"``; see the module docstring).
+        ``"gps_0_0"``, ``"duplicate_row"``, ``"gps_jump"``, ``"range_jump"``,
+        ``"time_out_of_order"``, ``"truncated_last_line"``; see the module docstring).
     waypoint_mark : ndarray of int or None
         uwbloc's simulated logs mark the rows the simulated drone used for its fix: 1-based
         way-point order, 0 for other rows (FWF column 9, unused by FWF itself).

@@ -5,9 +5,11 @@ Required columns ``time_s, range_m, altitude_m, latitude_deg, longitude_deg`` an
 names are case-insensitive, may carry spaces and a UTF-8 byte-order mark; a name given twice is
 an error. Units: seconds, metres, degrees (WGS-84), radians. Blank lines and lines starting with
 ``#`` are skipped. The rows are checked like FWF's (see :mod:`uwbloc.io.flight_log`): a range of
-exactly 0 m or a GPS fix of 0/0 is dropped and counted; a text cell, a NaN, a time going
-backwards or a coordinate out of range is an error naming the file, the line and the column.
-This format has no packet counter (``lost_packets`` is None).
+exactly 0 m or 65.535 m (the DW1000 driver's "no range" values), a GPS fix of 0/0, a range or
+GPS jump and a cut-off last line (no line end) are dropped and counted; a text cell, a NaN, a
+time going backwards or a coordinate out of range is an error naming the file, the line and the
+column. The file is read line by line into float arrays (a 100 MB log peaks near 0.5 GB with
+its replay). This format has no packet counter (``lost_packets`` is None).
 """
 
 from __future__ import annotations
@@ -15,24 +17,27 @@ from __future__ import annotations
 import csv
 import math
 import os
+from array import array
 
 import numpy as np
 
 from uwbloc._validation import as_path, check_int
 from uwbloc.io._log_rows import build_log
-from uwbloc.io._text_lines import data_lines, is_number
+from uwbloc.io._text_lines import is_number, iter_data_lines
 from uwbloc.io.flight_log import (
     DEFAULT_TAKEOFF_ALTITUDE_M,
     MAX_GROUND_SPEED_M_S,
     MAX_LOG_ROWS,
     FlightLog,
 )
+from uwbloc.io.fwf_log import NO_RANGE_MM
 
 __all__ = ["CSV_COLUMNS", "OPTIONAL_CSV_COLUMNS", "read_flight_log_csv"]
 
 CSV_COLUMNS = ("time_s", "range_m", "altitude_m", "latitude_deg", "longitude_deg")
 OPTIONAL_CSV_COLUMNS = ("yaw_rad",)
 _MAX_BYTES_PER_ROW = 512
+_CHUNK_ROWS = 65_536
 
 
 def read_flight_log_csv(
@@ -53,54 +58,65 @@ def read_flight_log_csv(
         raise ValueError(
             f"{where} is larger than {max_rows:,} rows can be; pass max_rows= to read it"
         )
-    lines = data_lines(file, where)
-    if not lines:
+    lines = iter_data_lines(file, where)
+    first = next(lines, None)
+    if first is None:
         raise ValueError(f"{where} holds no rows (not even a header)")
-    if len(lines) - 1 > max_rows:
-        raise ValueError(f"{where} holds more than {max_rows:,} rows; pass max_rows= to read it")
-    parsed = csv.reader(text for _, text in lines)
-    header = [name.strip().lower() for name in next(parsed)]
+    header_line, header_text = first
+    header = [name.strip().lower() for name in next(csv.reader([header_text]))]
     if all(is_number(name) for name in header if name):
         raise ValueError(
-            f"{where} line {lines[0][0]}: the first row holds numbers, not column names: an "
+            f"{where} line {header_line}: the first row holds numbers, not column names: an "
             "FWF log (no header)? use format 'fwf'"
         )
     for k, name in enumerate(header):
         if name in header[:k]:
             raise ValueError(
-                f"{where} line {lines[0][0]}: column {name!r} appears twice in the header"
+                f"{where} line {header_line}: column {name!r} appears twice in the header"
             )
     missing = [c for c in CSV_COLUMNS if c not in header]
     if missing:
+        separated = [n for sep, n in ((";", "semicolons"), ("\t", "tabs")) if sep in header_text]
+        hint = (
+            f"its cells are separated by {separated[0]}; a flight-log CSV uses commas"
+            if separated
+            else "an FWF log? use format 'fwf'"
+        )
         raise ValueError(
-            f"{where} line {lines[0][0]}: the header lacks {', '.join(missing)}; a flight-log "
-            f"CSV has {', '.join(CSV_COLUMNS)}[, yaw_rad] (an FWF log? use format 'fwf')"
+            f"{where} line {header_line}: the header lacks {', '.join(missing)}; a flight-log "
+            f"CSV has {', '.join(CSV_COLUMNS)}[, yaw_rad] ({hint})"
         )
     wanted = [*CSV_COLUMNS, *(c for c in OPTIONAL_CSV_COLUMNS if c in header)]
     index = [header.index(c) for c in wanted]
     rows: list[list[float]] = []
-    numbers: list[int] = []
-    for (number, _), cells in zip(lines[1:], parsed, strict=True):
-        if len(cells) != len(header):
-            raise ValueError(
-                f"{where} line {number}: {len(cells)} cell(s); the header has {len(header)}"
-            )
-        row = []
-        for name, k in zip(wanted, index, strict=True):
-            try:
-                value = float(cells[k])
-            except ValueError:
-                raise ValueError(
-                    f"{where} line {number}, column {name!r}: {cells[k].strip()!r} is not a number"
-                ) from None
-            if not math.isfinite(value):
-                raise ValueError(f"{where} line {number}, column {name!r}: {value} is not finite")
-            row.append(value)
-        rows.append(row)
+    chunks: list[np.ndarray] = []  # parsed rows as float arrays, not lists of Python floats
+    numbers = array("q")
+    pending: str | None = None  # a bad row's error, raised unless it is the cut-off last line
+    truncated = 0
+    for number, text in lines:
+        if pending is not None:
+            raise ValueError(pending)
+        try:
+            rows.append(_row(next(csv.reader([text])), header, wanted, index, where, number))
+        except ValueError as exc:
+            if text.endswith("\n"):
+                raise
+            # A last line without its line end may be cut anywhere (the logger stopped).
+            pending, truncated = str(exc), 1
+            continue
         numbers.append(number)
-    if not rows:
+        if len(numbers) > max_rows:
+            raise ValueError(
+                f"{where} holds more than {max_rows:,} rows; pass max_rows= to read it"
+            )
+        if len(rows) == _CHUNK_ROWS:
+            chunks.append(np.array(rows))
+            rows = []
+    if rows:
+        chunks.append(np.array(rows))
+    if not chunks:
         raise ValueError(f"{where} holds a header but no rows")
-    data = np.array(rows)
+    data = np.concatenate(chunks)
     return build_log(
         source=str(file),
         format="csv",
@@ -110,7 +126,10 @@ def read_flight_log_csv(
         latitude_deg=data[:, 3],
         longitude_deg=data[:, 4],
         yaw_rad=data[:, 5] if len(wanted) > 5 else None,
-        line_number=np.array(numbers, dtype=np.int64),
+        line_number=np.frombuffer(numbers, dtype=np.int64).copy(),
+        dropped_before={"truncated_last_line": truncated} if truncated else None,
+        # The DW1000 driver's "no range", 65 535 mm, written in metres.
+        no_range_m=NO_RANGE_MM / 1000.0,
         takeoff_altitude_m=takeoff_altitude_m,
         max_speed_m_s=max_speed_m_s,
         column_labels={
@@ -120,3 +139,30 @@ def read_flight_log_csv(
             "longitude": "column 'longitude_deg'",
         },
     )
+
+
+def _row(
+    cells: list[str],
+    header: list[str],
+    wanted: list[str],
+    index: list[int],
+    where: str,
+    number: int,
+) -> list[float]:
+    """One data row's wanted cells as finite floats, or a ``ValueError`` naming the cell."""
+    if len(cells) != len(header):
+        raise ValueError(
+            f"{where} line {number}: {len(cells)} cell(s); the header has {len(header)}"
+        )
+    row = []
+    for name, k in zip(wanted, index, strict=True):
+        try:
+            value = float(cells[k])
+        except ValueError:
+            raise ValueError(
+                f"{where} line {number}, column {name!r}: {cells[k].strip()!r} is not a number"
+            ) from None
+        if not math.isfinite(value):
+            raise ValueError(f"{where} line {number}, column {name!r}: {value} is not finite")
+        row.append(value)
+    return row

@@ -141,8 +141,7 @@ def read_fwf_log(
             if len(cells) != len(FWF_COLUMNS):
                 message = (
                     f"{where} line {number}: {len(cells)} column(s); an FWF log has "
-                    f"{len(FWF_COLUMNS)} ({', '.join(FWF_COLUMNS)})"
-                    + (" - a headed CSV? use format 'csv'" if number == 1 else "")
+                    f"{len(FWF_COLUMNS)} ({', '.join(FWF_COLUMNS)})" + _layout_hint(text, number)
                 )
                 if len(cells) > len(FWF_COLUMNS) or not cut:
                     raise ValueError(message)
@@ -209,6 +208,19 @@ def read_fwf_log(
             "longitude": "column 7 (longitude)",
         },
     )
+
+
+def _layout_hint(text: str, number: int) -> str:
+    """Why a row may have the wrong number of columns, as the end of its error message."""
+    for separator, name in ((";", "semicolons"), ("\t", "tabs")):
+        if separator in text:
+            return f" - its cells are separated by {name}; an FWF log separates them by commas"
+    cells = text.rstrip("\r\n").split(",")
+    if len(cells) == len(FWF_COLUMNS) + 1 and not cells[-1].strip():
+        return " - a trailing comma?"
+    if len(cells) > len(FWF_COLUMNS):
+        return " - a decimal comma? an FWF log writes numbers with a decimal point"
+    return " - a headed CSV? use format 'csv'" if number == 1 else ""
 
 
 def _cell(text: str, where: str, line: int, column: int) -> float:
