@@ -12,7 +12,7 @@ from scipy.optimize import least_squares
 
 from uwbloc._validation import FloatArray, check_choice, check_positive_scalar
 from uwbloc.io.flight_log import FlightLog
-from uwbloc.io.flight_waypoints import LogWaypoints, log_waypoints
+from uwbloc.io.flight_waypoints import LogWaypoints, Selection, log_waypoints
 from uwbloc.localization.multilateration import localize
 from uwbloc.localization.result import LocalizationResult
 from uwbloc.localization.uncertainty import DEFAULT_RANGE_SIGMA_M
@@ -86,7 +86,7 @@ def estimate_slant_bias(wp: LogWaypoints, start_m: FloatArray, sigma_m: float) -
 
 
 def resolve_range_bias(
-    log: FlightLog, range_bias_m: Any, select: str, slant_sigma_m: float, method: str
+    log: FlightLog, range_bias_m: Any, select: Selection, slant_sigma_m: float, method: str
 ) -> float:
     """``replay_flight``'s ``range_bias_m`` as metres: given, or fitted (``"estimate"``, and
     ``"auto"`` for ``select="new-fix"`` with :data:`MIN_BIAS_WAYPOINTS` way-points or more).
