@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 
 from uwbloc import localize
+from uwbloc.simulation._gates import shared_range_covariance_m2
 from uwbloc.simulation.mission import FaultConfig, MissionConfig, run_mission
-from uwbloc.simulation.records import common_gps_sigma_m, gps_sigma_m
+from uwbloc.simulation.records import common_gps_sigma_m, gps_sigma_m, shared_range_error_m
 from uwbloc.simulation.report import CHI2_2DOF_95
 
 ATOL_M = 1e-12
@@ -51,8 +52,9 @@ def test_uncertainty_is_the_semi_major_axis_and_absent_when_not_found():
         assert node.covariance_m2 is None and node.uncertainty_95_m is None
 
 
-def test_covariance_is_the_fix_plus_the_shared_gps_offset():
-    """Recomputed from the records alone: the replayed fix's covariance plus the common part."""
+def test_covariance_is_the_fix_plus_the_shared_gps_offset_and_barometer_bias():
+    """Recomputed from the records alone: the replayed fix's covariance plus the parts the
+    way-points share (the GPS offset, the barometer's bias through each ground range)."""
     config = MissionConfig()
     report = run_mission(config, rng=11)
     for node in report.nodes:
@@ -60,8 +62,15 @@ def test_covariance_is_the_fix_plus_the_shared_gps_offset():
         anchors = np.array([r.gps_enu_m[:2] for r in records])
         ranges = np.array([r.ground_range_m for r in records])
         fit = localize(anchors, ranges, **node.localize_kwargs)
-        shared = common_gps_sigma_m(records, config) ** 2 * np.eye(2)
-        np.testing.assert_allclose(node.covariance_m2, fit.covariance_m2 + shared, atol=ATOL_M)
+        gps = common_gps_sigma_m(records, config) ** 2 * np.eye(2)
+        baro = shared_range_covariance_m2(
+            anchors,
+            node.estimated_position_m,
+            np.asarray(node.localize_kwargs["sigma_m"]),
+            shared_range_error_m(records, config),
+        )
+        assert np.trace(baro) > 0
+        np.testing.assert_allclose(node.covariance_m2, fit.covariance_m2 + gps + baro, atol=ATOL_M)
 
 
 def test_better_gps_gives_a_smaller_radius():

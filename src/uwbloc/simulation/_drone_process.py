@@ -104,6 +104,9 @@ class DroneProcess:
         self.limiter = DutyCycleLimiter(config.duty_cycle_limit, config.duty_cycle_window_s)
         self.scan_path = lawnmower(config)
         self.home = self.scan_path[0].copy()
+        #: Whether the endurance binds (False for the energy session: a drone hovering beside
+        #: one node for as long as the node listens, not a flight).
+        self.endurance_binds = True
         first_leg = self.scan_path[1] - self.scan_path[0]
         self.drone = Drone(
             self.home.copy(),
@@ -178,7 +181,7 @@ class DroneProcess:
         env: Any = self.env
         if getattr(env, "processed", 0) >= self.config.max_events:
             raise MissionEnded("event_limit")
-        if self.time_left_s() < needed_s:
+        if self.endurance_binds and self.time_left_s() < needed_s:
             raise MissionEnded("battery_exhausted")
 
     def hover(self, seconds: float) -> Generator[Any, Any, None]:
@@ -214,7 +217,9 @@ class DroneProcess:
     def await_message(
         self, node: NodeProcess, kinds: tuple[str, ...], timeout: float, seq: int | None = None
     ) -> Generator[Any, Any, tuple[Any, ...] | None]:
-        """Wait for a message of ``kinds`` (for ``seq``) from the node, or time out."""
+        """Wait for a message of ``kinds`` (for ``seq``) from the node, or time out (the whole
+        wait counts against the endurance, like :meth:`hover`)."""
+        self.check_limits(timeout)
         deadline = self.env.now + timeout
         while True:
             left = deadline - self.env.now
@@ -305,9 +310,13 @@ class DroneProcess:
         for k, index in enumerate(indices):
             self.ranging_log[index] = dataclasses.replace(self.ranging_log[index], waypoint_index=k)
 
-    def fly_to(self, target: np.ndarray) -> Generator[Any, Any, None]:
-        """Fly straight to a (true) target."""
-        yield self.env.timeout(self.drone.flight_time_s(target))
+    def fly_to(self, target: np.ndarray, *, home: bool = False) -> Generator[Any, Any, None]:
+        """Fly straight to a (true) target; the mission ends first (``check_limits``) if the
+        drone could not fly home from there (``home=True``: the flight home itself)."""
+        flight_s = self.drone.flight_time_s(target)
+        if not home:
+            self.check_limits(flight_s + self.time_to_home_s(target) - self.time_to_home_s())
+        yield self.env.timeout(flight_s)
         self.drone.move_to(target)
 
     def fly_to_believed(self, target_bel: np.ndarray) -> Generator[Any, Any, None]:
@@ -317,4 +326,4 @@ class DroneProcess:
         yield from self.fly_to(self.drone.position_m + (np.asarray(target_bel) - here))
 
     def return_home(self) -> Generator[Any, Any, None]:
-        yield from self.fly_to(self.home)
+        yield from self.fly_to(self.home, home=True)

@@ -24,7 +24,10 @@ a common offset shifts the fix, and the residuals cannot see it. With the Gauss-
 Gates (:func:`evaluate_fix`), each with the reason reported when it fails:
 
 * ``"solver"`` - the solver's status is a failure (or, with loc-errors' statuses, ambiguous);
-* ``"ambiguous"`` - another local minimum (the mirror branch) also passes the residual test;
+* ``"ambiguous"`` - another local minimum (the mirror branch) also passes the residual test, or
+  fits within :data:`AMBIGUITY_GAP_CHI2` (25) of the best: one NLOS range can push the right
+  branch just over the residual threshold and leave the wrong one (30 % NLOS, seed 134: a node
+  11.9 m off with three ranges, the right branch 6 behind);
 * ``"residuals"`` - chi-square: the weighted residual sum exceeds the 99.9 % quantile with
   ``N - 2`` degrees of freedom (one standardized outlier is dropped and the test repeated when
   ``N >= 4``: an NLOS range);
@@ -32,8 +35,10 @@ Gates (:func:`evaluate_fix`), each with the reason reported when it fails:
   from a way-point where the node answered a beacon;
 * ``"precision"`` - the fix's own 95 % error radius (the semi-major axis of its 95 % ellipse,
   :data:`CHI2_2DOF_95`, from the weighted fit's covariance: ranges and the GPS error that
-  differs between the way-points) exceeds ``max_radius_m`` (default 3 m, issue 15's bound for a
-  wrong fix): way-points bunched together or nearly collinear;
+  differs between the way-points, plus the range error they share - the barometer's bias,
+  :func:`shared_range_covariance_m2` - which farther way-points reduce) exceeds
+  ``max_radius_m`` (default 3 m, issue 15's bound for a wrong fix): way-points bunched
+  together or nearly collinear;
 * ``"method"`` - with a ``method`` other than Newton/LM (``"two-circle"``, ``"rbmml"``,
   ``"srls"``, ``"paper"``), whose answer is the one reported, that answer lies farther from the
   gated fix than the fix's 95 % radius; its own spread (Monte Carlo over the ranges' and
@@ -52,7 +57,7 @@ import numpy as np
 from scipy.special import chdtri
 
 from uwbloc.localization.multilateration import localize
-from uwbloc.localization.result import FAILURE_FLAGS
+from uwbloc.localization.result import AMBIGUITY_CHI2, FAILURE_FLAGS
 from uwbloc.planning.flight_policy import bearing_span
 
 __all__ = [
@@ -64,6 +69,7 @@ __all__ = [
     "ground_range_sigma_m",
     "mirror_starts",
     "relative_gps_sigma_m",
+    "shared_range_covariance_m2",
 ]
 
 #: Chi-square quantile of 2 degrees of freedom at 95 %: ``-2 ln 0.05`` (a 95 % ellipse).
@@ -76,6 +82,10 @@ CLOUD_INFLATION = 2.0
 CLOUD_SAMPLES = 32
 #: Perturbed problems for a closed-form method's own covariance.
 METHOD_SAMPLES = 64
+#: A distinct local minimum within this much chi-square of the best makes the fix ambiguous:
+#: localisation's own two-hypothesis margin (a wrong branch unflagged with probability at most
+#: exp(-25 / 4) = 0.2 %, :data:`uwbloc.localization.result.AMBIGUITY_CHI2`).
+AMBIGUITY_GAP_CHI2 = AMBIGUITY_CHI2
 #: Reachability slack beyond the wake-up radio's ground range.
 REACH_SLACK_M = 3.0
 _MIN_GROUND_M = 0.5
@@ -94,7 +104,13 @@ def ground_range_sigma_m(
     r = np.maximum(np.asarray(ground_m, dtype=float), _MIN_GROUND_M)
     z = np.asarray(slant_m, dtype=float)
     a = np.asarray(altitude_m, dtype=float)
-    var = (z / r * range_sigma_m) ** 2 + (a / r * altitude_sigma_m) ** 2 + gps_sigma_m**2
+    # The altitude term: the linear a / r sigma, or - where one sigma more altitude shortens
+    # the projection by more (near overhead r = sqrt(z^2 - a^2) bends down to 0) - that.
+    shorter = np.sqrt(np.maximum(z * z - (a + altitude_sigma_m) ** 2, 0.0))
+    altitude_term = np.maximum(
+        a / r * altitude_sigma_m, np.asarray(ground_m, dtype=float) - shorter
+    )
+    var = (z / r * range_sigma_m) ** 2 + altitude_term**2 + gps_sigma_m**2
     return np.sqrt(np.maximum(var, 1e-12))
 
 
@@ -247,6 +263,9 @@ class Fix:
     #: Covariance (2, 2) of the reported estimate: the weighted fit's, or a closed-form
     #: method's own (Monte Carlo), without the GPS offset the way-points share.
     covariance_m2: np.ndarray = field(default_factory=lambda: np.full((2, 2), np.nan), repr=False)
+    #: Covariance (2, 2) of the range error the way-points share (the barometer's bias,
+    #: :func:`shared_range_covariance_m2`); the precision gate counts it, the report adds it.
+    shared_covariance_m2: np.ndarray = field(default_factory=lambda: np.zeros((2, 2)), repr=False)
 
 
 def error_radius_95_m(covariance_m2: np.ndarray) -> float:
@@ -255,6 +274,27 @@ def error_radius_95_m(covariance_m2: np.ndarray) -> float:
     if not np.all(np.isfinite(c)):
         return float("inf")
     return float(np.sqrt(CHI2_2DOF_95 * max(float(np.linalg.eigvalsh(c)[-1]), 0.0)))
+
+
+def shared_range_covariance_m2(
+    anchors: np.ndarray, estimate_m: np.ndarray, sigmas_m: np.ndarray, shared_m: np.ndarray
+) -> np.ndarray:
+    """Covariance (2, 2) an error all ranges share gives the weighted fit: ``J J^T``.
+
+    ``shared_m`` (N,) is each range's move under one standard deviation of the shared error
+    (a barometer bias ``b`` moves a ground range by ``b a / r``). The fit follows the moved
+    ranges, ``J = (H^T W H)^-1 H^T W shared``, with ``H`` the unit vectors from the way-points to
+    the estimate and ``W = diag(sigmas^-2)``; averaging more ranges does not shrink it, and no
+    residual reveals the part along the fit's own directions.
+    """
+    v = np.asarray(estimate_m, dtype=float) - anchors
+    h = v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-9)
+    w = 1.0 / np.asarray(sigmas_m, dtype=float) ** 2
+    normal = (h * w[:, None]).T @ h
+    if not np.all(np.isfinite(normal)) or np.linalg.det(normal) <= 1e-18:
+        return np.full((2, 2), np.inf)
+    j = np.linalg.solve(normal, (h * w[:, None]).T @ np.asarray(shared_m, dtype=float))
+    return np.outer(j, j)
 
 
 def _closed_form(
@@ -306,8 +346,13 @@ def evaluate_fix(
     method: str,
     rng: np.random.Generator,
     max_radius_m: float = np.inf,
+    shared_range_m: np.ndarray | None = None,
 ) -> Fix:
-    """Localise from the way-points (weighted) and run the gates (module docstring)."""
+    """Localise from the way-points (weighted) and run the gates (module docstring).
+
+    ``shared_range_m`` (N,): each range's move under one standard deviation of an error all of
+    them share (:func:`shared_range_covariance_m2`), counted by the precision gate.
+    """
     sigmas = np.sqrt(range_sigmas**2 + gps_sigma_m**2)  # effective, for the residual test
     used = list(range(len(ranges)))
     all_starts = np.concatenate([starts, mirror_starts(anchors, ranges)])
@@ -334,11 +379,15 @@ def evaluate_fix(
     if not reason:
         # Another, distinct local minimum that fits as well: the fix is ambiguous.
         distinct = np.linalg.norm(position - estimate, axis=-1) > 1.0
-        if np.any(ok & distinct & (chi <= threshold)):
+        rival = chi <= max(threshold, float(chi[best]) + AMBIGUITY_GAP_CHI2)
+        if np.any(ok & distinct & rival):
             reason = "ambiguous"
     if not reason and np.any(np.linalg.norm(a - estimate, axis=-1) > reach_m + REACH_SLACK_M):
         reason = "unreachable"
-    radius = error_radius_95_m(cov[best])
+    shared = np.zeros((2, 2))
+    if shared_range_m is not None:
+        shared = shared_range_covariance_m2(a, estimate, sigmas[used], shared_range_m[used])
+    radius = error_radius_95_m(cov[best] + shared)
     if not reason and not radius <= max_radius_m:
         reason = "precision"
     cloud, branches = consistency_cloud(a, r, range_sigmas[used], gps_sigma_m, estimate[None], rng)
@@ -351,7 +400,7 @@ def evaluate_fix(
         covariance = _method_covariance(a, r, range_sigmas[used], gps_sigma_m, method, rng)
         if not reason and not np.linalg.norm(own - estimate) <= radius:
             reason = "method"
-        if not reason and not error_radius_95_m(covariance) <= max_radius_m:
+        if not reason and not error_radius_95_m(covariance + shared) <= max_radius_m:
             reason = "precision"
     min_span = 0.0
     if len(cloud):
@@ -370,4 +419,5 @@ def evaluate_fix(
         cloud=cloud,
         branches=branches,
         covariance_m2=covariance,
+        shared_covariance_m2=shared,
     )

@@ -25,7 +25,6 @@
 
 from __future__ import annotations
 
-import functools
 import itertools
 from collections.abc import Generator
 from typing import TYPE_CHECKING, Any
@@ -156,7 +155,12 @@ def _revisits(m: DroneProcess) -> Generator[Any, Any, None]:
         if not todo:
             return
         here = m.believed_position()
-        node = min(todo, key=functools.partial(_distance_to_hint, m, here=here))
+        # Fewest attempts first, then nearest: nearest alone kept returning to the node the
+        # drone was beside (34 tries on one, 1 on two others before the battery ran out).
+        node = min(
+            todo,
+            key=lambda n: (m.records[n.id].attempts, _distance_to_hint(m, n, here=here)),
+        )
         yield from _revisit(m, node)
         m.report_progress()
 

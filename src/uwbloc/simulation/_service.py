@@ -42,6 +42,7 @@ from uwbloc.simulation.records import (
     fix_weights,
     gps_sigma_m,
     range_sigmas_m,
+    shared_range_error_m,
     slant_sigma_m,
 )
 
@@ -233,6 +234,7 @@ def _fix(m: DroneProcess, used: list[int], starts: np.ndarray) -> Fix:
         method=m.config.method,
         rng=m.rng,
         max_radius_m=m.config.max_fix_radius_m,
+        shared_range_m=shared_range_error_m([m.ranging_log[k] for k in used], m.config),
     )
 
 
@@ -362,10 +364,12 @@ def _accept(m: DroneProcess, node: NodeProcess, used: list[int], fix: Fix, plan_
     final = localize(anchors, ranges, **kwargs)
     estimate = np.asarray(final.position_m, dtype=float)
     # The fix's own covariance (ranges and the GPS error that differs between its way-points)
-    # plus the GPS offset they share, which moves the estimate and no residual reveals.
+    # plus what they share and no residual reveals: the GPS offset, the barometer's bias.
     own = final.covariance_m2 if cfg.method in ("newton", "lm") else fix.covariance_m2
-    rec.covariance_m2 = np.asarray(own, dtype=float) + (
-        common_gps_sigma_m(records, cfg) ** 2 * np.eye(2)
+    rec.covariance_m2 = (
+        np.asarray(own, dtype=float)
+        + fix.shared_covariance_m2
+        + common_gps_sigma_m(records, cfg) ** 2 * np.eye(2)
     )
     m.mark_waypoints(used)
     # Evaluation only (never fed back): the true positions the drone ranged from, and the true

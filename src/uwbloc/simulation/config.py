@@ -81,6 +81,20 @@ def _check_bool(value: bool, name: str) -> bool:
     return bool(value)
 
 
+#: Largest error sigmas a configuration takes (m): a GPS of 50 m RMSE (the CLI's limit), 10 m of
+#: barometer or range noise or bias - no DW1000 or MS5611 comes near them.
+MAX_ERROR_SIGMAS_M = {
+    "gps_rmse_m": 50.0,
+    "baro_sigma_m": 10.0,
+    "baro_bias_sigma_m": 10.0,
+    "range_sigma_m": 10.0,
+    "antenna_residual_m": 10.0,
+}
+#: Largest protocol waits (s): the node's POLL window and the drone's wait for a range are
+#: milliseconds on the DW1000 (a second is generous); the node's waiting timer, an hour.
+MAX_PROTOCOL_WAITS_S = {"poll_window_s": 1.0, "range_timeout_s": 1.0, "wait_timer_s": 3600.0}
+
+
 def _check_bounded(value: float, name: str, low: float, high: float) -> float:
     x = check_positive_scalar(value, name, allow_zero=low <= 0)
     if not low <= x <= high:
@@ -307,19 +321,16 @@ class MissionConfig:
                 f"`data_bytes` x nodes = {total} B exceeds the {MAX_TOTAL_DATA_BYTES} B limit"
             )
         check_positive_scalar(self.battery_j, "battery_j")
-        for name in (
-            "gps_rmse_m",
-            "gps_tau_s",
-            "baro_sigma_m",
-            "baro_bias_sigma_m",
-            "range_sigma_m",
-            "antenna_residual_m",
-        ):
-            check_positive_scalar(getattr(self, name), name, allow_zero=True)
+        check_positive_scalar(self.gps_tau_s, "gps_tau_s", allow_zero=True)
+        # Sanity limits: far beyond any real sensor, well before the arithmetic overflows.
+        for name, high in MAX_ERROR_SIGMAS_M.items():
+            _check_bounded(getattr(self, name), name, 0.0, high)
         _check_bounded(self.clock_offset_ppm, "clock_offset_ppm", 0.0, 1000.0)
         _check_bool(self.node_sleep, "node_sleep")
         for name in ("poll_window_s", "range_timeout_s", "wait_timer_s", "approach_step_m"):
             check_positive_scalar(getattr(self, name), name)
+        for name, high in MAX_PROTOCOL_WAITS_S.items():
+            _check_bounded(getattr(self, name), name, 0.0, high)
         check_positive_scalar(self.retry_backoff_s, "retry_backoff_s", allow_zero=True)
         for name in (
             "ranging_attempts",

@@ -175,6 +175,7 @@ def simulate_session(
     )
     env = simpy.Environment()
     mission = DroneProcess(config, as_generator(rng), env)
+    mission.endurance_binds = False  # the session may listen for a year before the drone comes
     node = mission.nodes[0]
     # The drone hovers 10 m from the node, inside every radio's range.
     mission.drone.move_to(node.position + np.array([10.0, 0.0]))

@@ -45,6 +45,7 @@ __all__ = [
     "fix_weights",
     "gps_sigma_m",
     "range_sigmas_m",
+    "shared_range_error_m",
     "slant_sigma_m",
 ]
 
@@ -140,6 +141,20 @@ def range_sigmas_m(records: Sequence[RangingRecord], config: MissionConfig) -> n
         altitude_sigma_m=float(np.hypot(config.baro_sigma_m, config.baro_bias_sigma_m)),
         gps_sigma_m=0.0,
     )
+
+
+def shared_range_error_m(records: Sequence[RangingRecord], config: MissionConfig) -> np.ndarray:
+    """Each record's ground-range move under one sigma of the barometer's bias (shape (N,)).
+
+    The bias is one per mission: every way-point's altitude is off by the same ``b``, and its
+    ground range ``sqrt(z^2 - a^2)`` by ``b a / r`` (``r`` floored at 0.5 m), all in step - an
+    error averaging does not shrink. :func:`range_sigmas_m` also counts it as noise (so the
+    weights and the residual test stay conservative); the mission adds this shared part to
+    the fix's covariance (:func:`~uwbloc.simulation._gates.shared_range_covariance_m2`).
+    """
+    altitude = np.array([r.baro_altitude_m for r in records], dtype=float)
+    ground = np.maximum(np.array([r.ground_range_m for r in records], dtype=float), 0.5)
+    return config.baro_bias_sigma_m * altitude / ground
 
 
 def fix_weights(
