@@ -403,7 +403,7 @@ def cases() -> list[Case]:
             f"tol_m={v!r}",
             lambda v=v: localize(A, R, tol_m=v),
             expect,
-            None if v == 1e300 else close(NODES),
+            None if type(v) is float and v == 1e300 else close(NODES),
         )
     for v in ("bogus", "", None, 3, "NEWTON", "Newton "):
         add(f"method={v!r}", lambda v=v: localize(A0, R0, method=v), "error")
