@@ -72,6 +72,7 @@ def test_fwf_round_trip(tmp_path):
         ([_row(lat=95)], r"line 1, column 6 \(latitude\): 95 deg lies outside"),
         ([_row(lon=-400)], r"line 1, column 7 \(longitude\): -400 deg"),
         ([_row(range_mm=-5)], r"line 1, column 3 \(range mm\).*negative"),
+        ([_row(range_mm=-1)], r"every one of its 1 rows.*1 range_-1"),
         (
             [_row(range_mm=0), _row(counter=1, stamp=200, range_mm=65535)],
             r"every one of its 2 rows",
@@ -100,6 +101,7 @@ def test_sentinel_rows_are_dropped_and_counted(tmp_path):
         "range_0_mm": 1,
         "gps_0_0": 1,
         "range_65535_mm": 1,
+        "range_-1": 0,
         "duplicate_row": 0,
         "gps_jump": 0,
         "range_jump": 0,
@@ -167,6 +169,7 @@ def test_headed_csv_reads_case_and_bom_insensitively(tmp_path):
         "range_0_mm": 1,
         "gps_0_0": 1,
         "range_65535_mm": 0,
+        "range_-1": 0,
         "duplicate_row": 0,
         "gps_jump": 0,
         "range_jump": 0,

@@ -184,3 +184,14 @@ def test_a_headed_csv_drops_the_no_range_value_and_a_cut_last_line(tmp_path):
     # A short row with its line end is no cut-off line: still an error.
     with pytest.raises(ValueError, match=r"line 42: 2 cell\(s\)"):
         read_flight_log(_write(tmp_path, [*lines, "0.80,20.4"]), "csv")
+
+
+def test_an_ambiguous_whole_flight_estimate_is_a_fit_warning(tmp_path, flight_lines):
+    """Only the take-off and landing kept: 'status ... ambiguous' but the fit line read 'ok'
+    and the truth lay outside the one-branch ellipse."""
+    log = read_flight_log(_write(tmp_path, flight_lines[:1470]))
+    replay = uwbloc.replay_flight(log)
+    assert replay.estimate.status & uwbloc.Status.AMBIGUOUS
+    assert replay.fit_warning.startswith("AMBIGUOUS: a second position fits")
+    clean = uwbloc.replay_flight(read_flight_log(_write(tmp_path, flight_lines, "clean.csv")))
+    assert not clean.fit_warning

@@ -14,7 +14,7 @@ from uwbloc._validation import FloatArray, check_choice, check_positive_scalar
 from uwbloc.io.flight_log import FlightLog
 from uwbloc.io.flight_waypoints import LogWaypoints, Selection, log_waypoints
 from uwbloc.localization.multilateration import localize
-from uwbloc.localization.result import LocalizationResult
+from uwbloc.localization.result import AMBIGUITY_CHI2, LocalizationResult, Status
 from uwbloc.localization.uncertainty import DEFAULT_RANGE_SIGMA_M
 
 #: ``FlightReplay.fit_warning`` is raised where the whole flight's residuals are typically
@@ -44,13 +44,23 @@ def robust_residual_scale(estimate: LocalizationResult, sigma_m: FloatArray | No
 
 
 def fit_warning(estimate: LocalizationResult, scale: float) -> str:
-    """Empty when the whole-flight fit is plausible, else why it is suspect."""
+    """Empty when the whole-flight fit is plausible, else why it is suspect (too many outliers
+    rejected, an ambiguous estimate, residuals far beyond their sigmas)."""
     rejected = 1.0 - float(np.mean(np.asarray(estimate.inliers, dtype=bool)))
     if rejected > MAX_REJECTED_SHARE:
         return (
             f"POOR: {100 * rejected:.0f} % of the ranges were rejected as outliers (limit "
             f"{100 * MAX_REJECTED_SHARE:g} %): ranges to another node mixed in? The fit may "
             "have kept the wrong node's"
+        )
+    if int(np.asarray(estimate.status)) & Status.AMBIGUOUS:
+        gap = float(np.asarray(estimate.ambiguity_chi2))
+        east, north = np.asarray(estimate.alternative_position_m, dtype=float)
+        return (
+            f"AMBIGUOUS: a second position fits the ranges almost as well (chi-square gap "
+            f"{gap:.1f}, below {AMBIGUITY_CHI2:g}), at east {east:.2f} m, north {north:.2f} m; "
+            "the ellipse covers one of the two: the way-points do not surround the node (a "
+            "take-off and landing only?)"
         )
     if scale <= MAX_RESIDUAL_SCALE:
         return ""

@@ -53,6 +53,7 @@ def build_log(
     fix_sigma_m: np.ndarray | None = None,
     zero_range_m: float = 0.0,
     no_range_m: float | None = None,
+    minus_one_range_m: float | None = None,
     takeoff_altitude_m: float = DEFAULT_TAKEOFF_ALTITUDE_M,
     max_speed_m_s: float = MAX_GROUND_SPEED_M_S,
     column_labels: Mapping[str, str] | None = None,
@@ -83,7 +84,13 @@ def build_log(
                 f"{where} line {int(line_number[k])}, {labels[column]}: {values[k]:g} deg lies "
                 f"outside [-{limit:g}, {limit:g}] ({bad.size} such row(s))"
             )
-    negative = np.flatnonzero(slant_range_m < 0)
+    # A range of exactly -1 (in the log's unit) is a driver's "no range", not a negative one.
+    minus_one = (
+        np.zeros(slant_range_m.shape, dtype=bool)
+        if minus_one_range_m is None
+        else slant_range_m == minus_one_range_m
+    )
+    negative = np.flatnonzero((slant_range_m < 0) & ~minus_one)
     if negative.size:
         k = int(negative[0])
         raise ValueError(
@@ -122,6 +129,8 @@ def build_log(
     }
     if no_range_m is not None:
         drop_reasons["range_65535_mm"] = slant_range_m == no_range_m
+    if minus_one_range_m is not None:
+        drop_reasons["range_-1"] = minus_one
     drop_reasons["duplicate_row"] = same
     dropped = np.zeros(time_s.shape, dtype=bool)
     counts: dict[str, int] = dict(dropped_before or {})

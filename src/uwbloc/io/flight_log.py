@@ -11,18 +11,17 @@ the readers of :func:`read_flight_log` return, whatever the file format:
     A headed CSV with named columns (see :mod:`uwbloc.io.flight_log_csv`).
 
 Rows the ranging hardware or the GPS flagged as invalid are dropped and counted by reason in
-:attr:`FlightLog.dropped_rows` (never silently): a range of 0 or 65 535 mm (the DW1000 driver's
-"no range" values), a GPS fix of exactly 0/0 (no fix yet), an exact copy of the previous row
-(``"duplicate_row"``: a packet logged twice would count twice in the fit), GPS glitches
-(``"gps_jump"``, below), ranges the flight could not have changed to (``"range_jump"``,
-below), a single row whose time breaks the order of its neighbours (``"time_out_of_order"``: a
-stale or glitched timestamp; of two neighbours out of order, the one further from where the
-rows around them place it; also a first or last row more than 10 s, and ten times any other
-gap, from its neighbour) and a truncated last line (``"truncated_last_line"``: a logger
-stopped mid-write). Anything else that is not a
-well-formed row - a wrong column count, a text cell, a NaN, a time going backwards for more
-than one row, a latitude outside [-90, 90] - is a ``ValueError`` naming the file, the line and
-the column.
+:attr:`FlightLog.dropped_rows` (never silently): a range of 0, -1 or 65 535 mm (drivers' "no
+range" values; in a headed CSV 0, -1 and 65.535 m), a GPS fix of exactly 0/0 (no fix yet), an
+exact copy of the previous row (``"duplicate_row"``: a packet logged twice would count twice in
+the fit), GPS glitches (``"gps_jump"``, below), ranges the flight could not have changed to
+(``"range_jump"``, below), a single row whose time breaks the order of its neighbours
+(``"time_out_of_order"``: a stale or glitched timestamp; of two neighbours out of order, the one
+further from where the rows around them place it; also a first or last row more than 10 s, and
+ten times any other gap, from its neighbour) and a truncated last line
+(``"truncated_last_line"``: a logger stopped mid-write). Anything else that is not a well-formed
+row - a wrong column count, a text cell, a NaN, a time going backwards for more than one row, a
+latitude outside [-90, 90] - is a ``ValueError`` naming the file, the line and the column.
 
 GPS glitches. A single corrupt fix (a latitude of 0, latitude and longitude swapped, a jump of a
 kilometre) would move the estimate with it, by up to thousands of kilometres. Consecutive rows
@@ -188,7 +187,7 @@ class FlightLog:
         Exchanges missing according to the packet counter (FWF column 0, mod 256); None when the
         format has no counter.
     dropped_rows : dict
-        Rows read but dropped, by reason (``"range_0_mm"``, ``"range_65535_mm"``,
+        Rows read but dropped, by reason (``"range_0_mm"``, ``"range_-1"``, ``"range_65535_mm"``,
         ``"gps_0_0"``, ``"duplicate_row"``, ``"gps_jump"``, ``"range_jump"``,
         ``"time_out_of_order"``, ``"truncated_last_line"``; see the module docstring).
     waypoint_mark : ndarray of int or None

@@ -5,7 +5,7 @@ Required columns ``time_s, range_m, altitude_m, latitude_deg, longitude_deg`` an
 names are case-insensitive, may carry spaces and a UTF-8 byte-order mark; a name given twice is
 an error. Units: seconds, metres, degrees (WGS-84), radians. Blank lines and lines starting with
 ``#`` are skipped. The rows are checked like FWF's (see :mod:`uwbloc.io.flight_log`): a range of
-exactly 0 m or 65.535 m (the DW1000 driver's "no range" values), a GPS fix of 0/0, a range or
+exactly 0, -1 or 65.535 m (drivers' "no range" values), a GPS fix of 0/0, a range or
 GPS jump and a cut-off last line (no line end) are dropped and counted; a text cell, a NaN, a
 time going backwards or a coordinate out of range is an error naming the file, the line and the
 column. The file is read line by line into float arrays (a 100 MB log peaks near 0.5 GB with
@@ -130,6 +130,7 @@ def read_flight_log_csv(
         dropped_before={"truncated_last_line": truncated} if truncated else None,
         # The DW1000 driver's "no range", 65 535 mm, written in metres.
         no_range_m=NO_RANGE_MM / 1000.0,
+        minus_one_range_m=-1.0,
         takeoff_altitude_m=takeoff_altitude_m,
         max_speed_m_s=max_speed_m_s,
         column_labels={

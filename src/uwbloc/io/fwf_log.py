@@ -198,6 +198,7 @@ def read_fwf_log(
         fix_sigma_m=np.where(data[:, 3] > 0, data[:, 3] / 1000.0, 0.0),
         zero_range_m=0.0,
         no_range_m=NO_RANGE_MM / 1000.0,
+        minus_one_range_m=-0.001,  # -1 mm
         takeoff_altitude_m=takeoff_altitude_m,
         max_speed_m_s=max_speed_m_s,
         dropped_before={"truncated_last_line": truncated} if truncated else None,
