@@ -56,9 +56,15 @@ def test_a_second_node_mixed_in_is_a_poor_fit(tmp_path, flight):
     replay = _replay(tmp_path, _two_nodes(flight, np.random.default_rng(0)), "two.csv")
     assert replay.estimate.success  # the solver converged: only the residuals tell
     assert replay.residual_scale > MAX_RESIDUAL_SCALE
-    assert replay.fit_warning.startswith("POOR: the ranges miss the estimate")
-    # robust=True then rejects one node's ranges, a third of them or more, and says so.
+    # Interleaved, the two nodes' ranges jump by metres from row to row: the reader drops the
+    # jumps (41 % of the rows), and the fit warning says so first, with or without robust.
+    assert replay.fit_warning.startswith("POOR: 41 % of the rows were dropped as range jumps")
     robust = _replay(tmp_path, _two_nodes(flight, np.random.default_rng(0)), "two.csv", robust=True)
+    assert "dropped as range jumps" in robust.fit_warning
+    # Without the jump test, robust=True rejects one node's ranges, a third or more, and says so.
+    path = tmp_path / "two.csv"
+    log = read_flight_log(path, max_speed_m_s=math.inf)
+    robust = uwbloc.replay_flight(log, truth_ahead_m=1.1, robust=True)
     rejected = 1.0 - np.mean(robust.estimate.inliers)
     assert rejected > MAX_REJECTED_SHARE
     assert "of the ranges were rejected as outliers" in robust.fit_warning

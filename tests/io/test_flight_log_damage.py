@@ -109,13 +109,14 @@ def test_a_gps_step_that_never_ends_is_refused(tmp_path, flight_lines):
         (2, lambda c: f"{float(c) / 1000:.3f}", "ranges in metres in the mm column"),
         (4, lambda c: f"{float(c) + 120:.3f}", "a barometer reading height above the sea"),
         (4, lambda c: f"{float(c) + 6:.3f}", "a barometer not zeroed on the ground"),
+        (2, lambda c: f"{float(c) + 4500:.0f}", "a 4.5 m range offset (no DW1000 has it)"),
     ],
 )
 def test_a_fitted_range_bias_of_metres_is_refused(tmp_path, flight_lines, column, change, why):
     """The bias fit turned each into a plausible fix (11.9 m, 45 m, 1.1 m off, exit 0)."""
     damaged = _edit(flight_lines, range(len(flight_lines)), column, change)
     log = read_flight_log(_write(tmp_path, damaged))
-    with pytest.raises(ValueError, match=r"fitted range bias is .* beyond \+-2 m.*another unit"):
+    with pytest.raises(ValueError, match=r"fitted range bias is .* beyond \+-3 m.*another unit"):
         uwbloc.replay_flight(log)
     # The clean log's own bias is well inside the limit.
     clean = uwbloc.replay_flight(read_flight_log(_write(tmp_path, flight_lines, "clean.csv")))
@@ -195,3 +196,62 @@ def test_an_ambiguous_whole_flight_estimate_is_a_fit_warning(tmp_path, flight_li
     assert replay.fit_warning.startswith("AMBIGUOUS: a second position fits")
     clean = uwbloc.replay_flight(read_flight_log(_write(tmp_path, flight_lines, "clean.csv")))
     assert not clean.fit_warning
+
+
+# -- What the filters must leave alone (a review of false positives) ---------------------------
+
+
+@pytest.fixture(scope="module")
+def other_flight_lines():
+    return uwbloc.synthetic_fwf_flight(rng=1).text.splitlines()
+
+
+def test_one_nlos_range_does_not_cut_the_flight_in_two(tmp_path, other_flight_lines):
+    """+2.5 m on one range at line 6095: within reach of the row before, not of the row after;
+    the piece it ended could not be rejoined, and 5972 rows (the ground phase too) went."""
+    clean = read_flight_log(_write(tmp_path, other_flight_lines, "clean.csv"))
+    damaged = _edit(other_flight_lines, [6094], 2, lambda c: str(int(c) + 2500))
+    log = read_flight_log(_write(tmp_path, damaged))
+    assert log.dropped_rows["range_jump"] <= 1
+    assert log.line_number[0] == clean.line_number[0]
+
+
+def test_one_gps_fix_14_m_off_is_dropped_not_a_refusal(tmp_path, other_flight_lines):
+    """Refused before ('5981 of 12015 rows lie off'): a glitch out of reach on one side only."""
+    damaged = _edit(other_flight_lines, [6151], 5, lambda c: f"{float(c) + 0.000126:.7f}")
+    log = read_flight_log(_write(tmp_path, damaged))
+    assert log.dropped_rows["gps_jump"] <= 5
+
+
+def test_heavy_nlos_ranges_are_not_range_jumps(tmp_path, other_flight_lines):
+    """30 % of the ranges +0.5..3 m: a quarter of the rows, good ones mostly, were dropped."""
+    rng = np.random.default_rng(1)
+    rows = [
+        k
+        for k, line in enumerate(other_flight_lines)
+        if line.split(",")[2] not in ("0", "65535") and rng.random() < 0.3
+    ]
+    damaged = _edit(
+        other_flight_lines, rows, 2, lambda c: str(int(c) + int(rng.uniform(500, 3000)))
+    )
+    log = read_flight_log(_write(tmp_path, damaged))
+    assert log.dropped_rows["range_jump"] < 0.02 * len(other_flight_lines)
+
+
+def test_whole_second_timestamps_are_no_jumps(tmp_path, other_flight_lines):
+    """A headed CSV with time in whole seconds: rows stamped alike were read as simultaneous, and
+    the first 39 s (3030 rows) went as range jumps."""
+    rows = ["time_s,range_m,altitude_m,latitude_deg,longitude_deg,yaw_rad"]
+    for line in other_flight_lines:
+        c = line.split(",")
+        t = np.floor(float(c[1]) / 1e5)
+        rows.append(f"{t:.0f},{float(c[2]) / 1000:.3f},{c[4]},{c[5]},{c[6]},{c[8]}")
+    log = read_flight_log(_write(tmp_path, rows, "seconds.csv"), "csv")
+    assert log.dropped_rows["range_jump"] == 0 and log.dropped_rows["gps_jump"] == 0
+
+
+def test_a_last_range_seconds_after_landing_is_kept(tmp_path, other_flight_lines):
+    last = other_flight_lines[-1].split(",")
+    late = ",".join([last[0], str(int(last[1]) + 1_200_000), *last[2:]])  # 12 s later
+    log = read_flight_log(_write(tmp_path, [*other_flight_lines, late]))
+    assert log.dropped_rows["time_out_of_order"] == 0

@@ -21,11 +21,15 @@ from uwbloc.localization.uncertainty import DEFAULT_RANGE_SIGMA_M
 #: this many times their sigma (robust scale 1.4826 median |res / sigma|): well above the ~1.3
 #: correlated GPS drift gives, well below a second node mixed in (~7) or a GPS glitch (~20).
 MAX_RESIDUAL_SCALE = 2.5
-#: Largest range bias the fit may find before the log is refused (m): a DW1000's antenna-delay
-#: residual and its received-power bias are tens of centimetres (Decawave APS011); a fitted
-#: offset of metres is the fit absorbing something else - ranges in another unit, a barometer
-#: not zeroed on the ground, a GPS step - into a plausible-looking estimate.
-MAX_ESTIMATED_BIAS_M = 2.0
+#: ``FlightReplay.fit_warning`` is raised where more than this share of the log's rows were
+#: dropped as range jumps (heavy NLOS drops under 1 %; two nodes' ranges interleaved, 41 %).
+MAX_JUMPED_SHARE = 0.10
+#: Largest range bias the fit may find before the log is refused (m): a calibrated DW1000's
+#: antenna-delay residual and received-power bias are tens of centimetres (Decawave APS011),
+#: an uncalibrated unit's up to about 2 m (a review replayed -1.8 m biases whose fits spread
+#: to -2.03 m); a fitted offset beyond is the fit absorbing something else - ranges in another
+#: unit, a barometer not zeroed on the ground, a GPS step - into a plausible-looking estimate.
+MAX_ESTIMATED_BIAS_M = 3.0
 #: Fewest way-points the range-bias fit (3 unknowns) accepts.
 MIN_BIAS_WAYPOINTS = 10
 #: With ``robust=True``, ``FlightReplay.fit_warning`` is raised where more than this share of
@@ -43,9 +47,17 @@ def robust_residual_scale(estimate: LocalizationResult, sigma_m: FloatArray | No
     return float(1.4826 * np.median(np.abs(res[keep] / sigma[keep]))) if keep.any() else 0.0
 
 
-def fit_warning(estimate: LocalizationResult, scale: float) -> str:
-    """Empty when the whole-flight fit is plausible, else why it is suspect (too many outliers
-    rejected, an ambiguous estimate, residuals far beyond their sigmas)."""
+def fit_warning(estimate: LocalizationResult, scale: float, jumped_share: float = 0.0) -> str:
+    """Empty when the whole-flight fit is plausible, else why it is suspect (many ranges
+    dropped as jumps, too many outliers rejected, an ambiguous estimate, residuals far beyond
+    their sigmas). ``jumped_share``: the log's rows dropped as range jumps, of all kept or so
+    dropped."""
+    if jumped_share > MAX_JUMPED_SHARE:
+        return (
+            f"POOR: {100 * jumped_share:.0f} % of the rows were dropped as range jumps (limit "
+            f"{100 * MAX_JUMPED_SHARE:g} %), faster than the flight can change a range: ranges "
+            "to two nodes interleaved, or a corrupt range column? The fit used the rest"
+        )
     rejected = 1.0 - float(np.mean(np.asarray(estimate.inliers, dtype=bool)))
     if rejected > MAX_REJECTED_SHARE:
         return (
@@ -118,7 +130,7 @@ def resolve_range_bias(
         if abs(bias) > MAX_ESTIMATED_BIAS_M:
             raise ValueError(
                 f"{log.source!r}: the fitted range bias is {bias:+.2f} m, beyond "
-                f"+-{MAX_ESTIMATED_BIAS_M:g} m (a DW1000's is tens of centimetres): ranges in "
+                f"+-{MAX_ESTIMATED_BIAS_M:g} m (a DW1000's is centimetres to 2 m): ranges in "
                 "another unit (mm vs m), a barometer not zeroed on the ground or a GPS step? "
                 "Check the log, or pass a known `range_bias_m` to replay it"
             )

@@ -136,7 +136,10 @@ class FlightReplay:
     @property
     def fit_warning(self) -> str:
         """Empty when the ranges fit, else why the whole-flight estimate is suspect."""
-        return fit_warning(self.estimate, self.residual_scale)
+        jumped = self.log.dropped_rows.get("range_jump", 0)
+        return fit_warning(
+            self.estimate, self.residual_scale, jumped / max(self.log.n_rows + jumped, 1)
+        )
 
     @property
     def error_m(self) -> float | None:

@@ -28,8 +28,13 @@ _GPS_GLITCH_SHARE = 0.10
 # between consecutive ranges (metres); how many pieces back a piece of a track may join.
 _RANGE_JUMP_MARGIN_M = 2.0
 _CHAIN_LOOKBACK = 64
-# A first or last row this far (s) from its neighbour, and 10 times any other gap, is glitched.
-_LONE_ROW_GAP_S = 10.0
+# Largest timestamp uncertainty (s) the glitch tests allow on top of a gap.
+_MAX_SLACK_S = 1.0
+# How many of a piece's last (and the next piece's first) points a join may leave from (enter at).
+_JOIN_POINTS = 4
+# A first or last row this far (s) from its neighbour - longer than any battery flies - and 10
+# times any other gap, is glitched.
+_LONE_ROW_GAP_S = 3600.0
 _EARTH_RADIUS_M = 6_371_008.8
 # Lost packets: rows either side of a gap whose ranging period it is read with, and the longest
 # gap (in exchanges) whose counter wraps are counted (its time tolerance then reaches 64).
@@ -193,8 +198,8 @@ def _out_of_order(time_s: np.ndarray) -> np.ndarray:
     odd[0] = t[0] > t[1] and t[1] <= t[2]
     odd[-1] = t[-1] < t[-2] and t[-3] <= t[-2]
     # The first or last row has one neighbour to disagree with: its time is glitched when its
-    # gap to it is over 10 s and 10 times any other gap in the log (a 32-bit timestamp on the
-    # last row stretched a 4-minute log to 12 hours).
+    # gap to it is over an hour and 10 times any other gap in the log (a 32-bit timestamp on
+    # the last row stretched a 4-minute log to 12 hours).
     gaps = np.diff(t)
     if t.size > 3:
         inner = np.max(np.abs(gaps[1:-1]))
@@ -276,17 +281,22 @@ def _consistent_chain(
     weight: np.ndarray,
     speed_m_s: float,
     margin_m: float,
+    slack_s: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The heaviest chain of track pieces the flight could have flown, and where it broke.
 
     Points in time order: ``time_s`` (P,), coordinates ``coords`` (arrays of shape (P,)),
-    ``weight`` (P,) rows each; ``distance_m(a, b)`` broadcasts over two coordinate tuples. The
-    track breaks between consecutive points further apart than ``speed_m_s`` times their time
-    gap plus ``margin_m``; the unbroken runs are pieces, and a piece may follow an earlier one
-    (at most :data:`_CHAIN_LOOKBACK` back) when its first point is reachable from that piece's
-    last. The chain with the most weight is kept: a glitch that lasts (a GPS offset for 10 s, a
-    run of sentinel ranges) is skipped whole, not rejoined as soon as enough time has passed to
-    explain its jump.
+    ``weight`` (P,) rows each; ``distance_m(a, b)`` broadcasts over two coordinate tuples. Two
+    points are reachable when they lie at most ``speed_m_s`` times their time gap plus
+    ``slack_s`` (the timestamps' own uncertainty), plus ``margin_m``, apart. The track breaks
+    between consecutive points that are not; the unbroken runs are pieces. A piece may follow an
+    earlier one (at most :data:`_CHAIN_LOOKBACK` back) when one of its first
+    :data:`_JOIN_POINTS` points is reachable from one of that piece's last ones in the time
+    between the two pieces, the points skipped at the join dropped with it: an outlier within
+    reach on one side but not the other ends a piece without cutting the flight in two. The
+    chain with the most weight is kept: a glitch that lasts (a GPS offset for 10 s, a run of
+    sentinel ranges) is skipped whole, not rejoined as soon as enough time has passed to explain
+    its jump.
 
     Returns the kept mask (P,), the breaks (index of the point before each) and their jumps (m).
     """
@@ -295,27 +305,55 @@ def _consistent_chain(
     def at(index: Any) -> tuple[np.ndarray, ...]:
         return tuple(c[index] for c in coords)
 
+    def reach(a: np.ndarray, b: np.ndarray, gap_s: np.ndarray | None = None) -> np.ndarray:
+        gap = (time_s[b] - time_s[a] if gap_s is None else gap_s) + slack_s
+        return (gap >= 0) & (distance_m(at(a), at(b)) <= speed_m_s * gap + margin_m)
+
     step_m = distance_m(at(slice(None, -1)), at(slice(1, None)))
-    breaks = np.flatnonzero(step_m > speed_m_s * np.diff(time_s) + margin_m)
+    breaks = np.flatnonzero(~reach(np.arange(n - 1), np.arange(1, n)))
     if breaks.size == 0:
         return np.ones(n, dtype=bool), breaks, step_m[breaks]
     starts, ends = np.r_[0, breaks + 1], np.r_[breaks, n - 1]
-    best = np.add.reduceat(weight.astype(float), starts)
+    total = np.r_[0.0, np.cumsum(weight, dtype=float)]  # weight of points a..b: total[b+1]-total[a]
+    head = starts.copy()  # where each piece's best chain enters it
+    best = total[ends + 1] - total[starts]  # best chain ending at each piece's last point
     previous = np.full(starts.size, -1)
+    cut = np.full(starts.size, -1)  # the point of the previous piece the chain leaves it at
+    back = np.arange(_JOIN_POINTS)
     for j in range(1, starts.size):
         earlier = np.arange(max(0, j - _CHAIN_LOOKBACK), j)
-        last = ends[earlier]
-        gap_s = time_s[starts[j]] - time_s[last]
-        reach = distance_m(at(last), at(starts[j])) <= speed_m_s * gap_s + margin_m
-        if np.any(reach):
-            joinable = earlier[reach]
-            previous[j] = joinable[np.argmax(best[joinable])]
-            best[j] += best[previous[j]]
-    chosen = np.zeros(starts.size, dtype=bool)
-    j = int(np.argmax(best))
+        tails = ends[earlier][:, None] - back[None, :]  # (K, L) last points of earlier pieces
+        valid = tails >= head[earlier][:, None]
+        pieces, tails = np.broadcast_to(earlier[:, None], tails.shape)[valid], tails[valid]
+        heads = starts[j] + back[starts[j] + back <= ends[j]]
+        # Judged over the time between the two pieces, as if the points skipped were not
+        # there: a wider gap would let an offset that lasts rejoin through its own first points.
+        between_s = (time_s[starts[j]] - time_s[ends[pieces]])[:, None]
+        ok = reach(
+            tails[:, None], heads[None, :], np.broadcast_to(between_s, (len(tails), len(heads)))
+        )
+        if not np.any(ok):
+            continue
+        left = best[pieces] - (total[ends[pieces] + 1] - total[tails + 1])
+        value = np.where(ok, left[:, None] + (total[ends[j] + 1] - total[heads])[None, :], -1.0)
+        k, q = np.unravel_index(int(np.argmax(value)), value.shape)
+        if value[k, q] > best[j]:
+            best[j], head[j] = value[k, q], heads[q]
+            previous[j], cut[j] = pieces[k], tails[k]
+    kept = np.zeros(n, dtype=bool)
+    j, last = int(np.argmax(best)), ends[int(np.argmax(best))]
     while j >= 0:
-        chosen[j], j = True, int(previous[j])
-    return np.repeat(chosen, ends - starts + 1), breaks, step_m[breaks]
+        kept[head[j] : last + 1] = True
+        j, last = int(previous[j]), int(cut[j])
+    return kept, breaks, step_m[breaks]
+
+
+def _time_resolution_s(time_s: np.ndarray) -> float:
+    """The timestamps' resolution: the smallest step between rows (a whole second in a log
+    written in seconds), at most :data:`_MAX_SLACK_S`. The glitch tests allow it on top of
+    every gap: rows stamped alike were not taken at once."""
+    steps = np.diff(time_s)
+    return min(float(np.min(steps[steps > 0])), _MAX_SLACK_S) if np.any(steps > 0) else 0.0
 
 
 def _gps_glitches(
@@ -345,6 +383,7 @@ def _gps_glitches(
         segment_rows,
         max_speed_m_s,
         _GPS_JUMP_MARGIN_M,
+        slack_s=_time_resolution_s(t),
     )
     glitch = np.zeros(time_s.shape, dtype=bool)
     if breaks.size == 0:
@@ -372,6 +411,25 @@ def _range_jumps(
     corrupt value (a 32-bit "no range", a range logged in another unit, a multipath outlier).
     """
     rows = np.flatnonzero(valid)
+    slack_s = _time_resolution_s(time_s[rows])
+    jumped = np.zeros(time_s.shape, dtype=bool)
+    # Isolated spikes first, all at once (a row out of reach of both neighbours, which reach
+    # each other): what the chain would drop, without a chain step each (30 % spikes on two
+    # million rows took 40 s that way).
+    for _ in range(3):
+        if rows.size < 3:
+            break
+        t, z = time_s[rows], slant_range_m[rows]
+        limit = max_speed_m_s * (np.diff(t) + slack_s) + _RANGE_JUMP_MARGIN_M
+        out = np.abs(np.diff(z)) > limit  # consecutive rows out of each other's reach
+        across_s = t[2:] - t[:-2] + slack_s
+        across = np.abs(z[2:] - z[:-2]) <= max_speed_m_s * across_s + _RANGE_JUMP_MARGIN_M
+        spike = np.zeros(rows.size, dtype=bool)
+        spike[1:-1] = out[:-1] & out[1:] & across
+        if not np.any(spike):
+            break
+        jumped[rows[spike]] = True
+        rows = rows[~spike]
     kept, _, _ = _consistent_chain(
         time_s[rows],
         (slant_range_m[rows],),
@@ -379,7 +437,7 @@ def _range_jumps(
         np.ones(rows.size),
         max_speed_m_s,
         _RANGE_JUMP_MARGIN_M,
+        slack_s=slack_s,
     )
-    jumped = np.zeros(time_s.shape, dtype=bool)
     jumped[rows[~kept]] = True
     return jumped

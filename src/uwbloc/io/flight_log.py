@@ -17,8 +17,8 @@ exact copy of the previous row (``"duplicate_row"``: a packet logged twice would
 the fit), GPS glitches (``"gps_jump"``, below), ranges the flight could not have changed to
 (``"range_jump"``, below), a single row whose time breaks the order of its neighbours
 (``"time_out_of_order"``: a stale or glitched timestamp; of two neighbours out of order, the one
-further from where the rows around them place it; also a first or last row more than 10 s, and
-ten times any other gap, from its neighbour) and a truncated last line
+further from where the rows around them place it; also a first or last row more than an hour,
+and ten times any other gap, from its neighbour) and a truncated last line
 (``"truncated_last_line"``: a logger stopped mid-write). Anything else that is not a well-formed
 row - a wrong column count, a text cell, a NaN, a time going backwards for more than one row, a
 latitude outside [-90, 90] - is a ``ValueError`` naming the file, the line and the column.
@@ -27,8 +27,11 @@ GPS glitches. A single corrupt fix (a latitude of 0, latitude and longitude swap
 kilometre) would move the estimate with it, by up to thousands of kilometres. Consecutive rows
 repeating one fix form a segment; where going from one segment to the next would take more than
 ``max_speed_m_s`` (30 m/s, above any multirotor's ground speed) plus 10 m of GPS noise, the track
-breaks there. A piece may follow an earlier one (up to 64 pieces back) whose last fix its first
-could have been reached from; the chain of pieces with the most rows is the flight, so a glitch
+breaks there (the timestamps' resolution, the smallest step between rows, is allowed on top of
+every gap). A piece may follow an earlier one (up to 64 pieces back) when one of its first four
+fixes could have been reached from one of that piece's last four in the time between them (the
+fixes skipped are dropped: one glitch out of reach on one side only does not cut the flight in
+two); the chain of pieces with the most rows is the flight, so a glitch
 that lasts (a GPS 100 m off for 10 s) is dropped whole rather than rejoined once enough time
 has passed to explain its jump. The pieces off the chain are dropped as ``"gps_jump"`` when
 together they hold at most 10 % of the rows, and the log is refused with the line of the first
@@ -37,8 +40,10 @@ break otherwise (two flights joined, or a GPS that cannot be trusted).
 Range jumps. A range to a node on the ground changes no faster than the drone flies: the same
 chain test over the ranges, with ``max_speed_m_s`` plus 2 m (noise, FWF's +0.5 m NLOS bias,
 multipath), drops a corrupt value - a 32-bit "no range", a run of a 16-bit one, a spike - as
-``"range_jump"`` (never a refusal: NLOS-heavy logs hold many). ``max_speed_m_s=math.inf`` turns
-both tests off.
+``"range_jump"`` (never a refusal; isolated spikes are taken out first, all at once, so a log
+of two million rows with 5 % spikes reads in the time of a clean one; the replay's fit warning
+says when more than 10 % of the rows went: two nodes' ranges interleaved?).
+``max_speed_m_s=math.inf`` turns both tests off.
 
 Lost packets. The FWF counter is mod 256: a gap of more than 255 exchanges would read as a few.
 A step whose time could hide a wrap is read with the ranging period around it (the median of
