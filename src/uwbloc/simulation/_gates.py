@@ -4,10 +4,12 @@ Everything here works from what the drone knows - its believed (GPS) way-points,
 ranges it derived and their standard deviations - never from a true position.
 
 Weights. Each ground range ``r = sqrt(z^2 - a^2)`` gets the standard deviation that propagates
-the slant-range noise (``z / r * sigma_z``), the barometer's noise and bias (``a / r * sigma_a``)
-and the GPS error of its way-point projected on the range (``sigma_gps`` per axis), in
-quadrature; near overhead ``r`` is floored at 0.5 m, so a range taken almost above the node
-counts for little.
+the slant-range noise (``z / r * sigma_z``), the barometer's noise (``a / r * sigma_a``, or
+where the projection bends more near overhead, that) and the GPS error of its way-point
+projected on the range (``sigma_gps`` per axis), in quadrature; near overhead ``r`` is floored
+at 0.5 m, so a range taken almost above the node counts for little. The barometer's bias is no
+noise - every way-point shares it - and enters the covariance and the precision gate once, as
+a shared error (:func:`shared_range_covariance_m2`).
 
 Consistency cloud. The positions consistent with the measurements are sampled: the ranges and the
 way-points are perturbed by their standard deviations times an inflation (2 for the gates: a

@@ -130,15 +130,16 @@ def slant_sigma_m(config: MissionConfig) -> float:
 def range_sigmas_m(records: Sequence[RangingRecord], config: MissionConfig) -> np.ndarray:
     """Standard deviation of each record's ground range, without the GPS part (shape (N,)).
 
-    The slant sigma (:func:`slant_sigma_m`) times ``z / r``, and the barometer's noise and bias
-    times ``a / r`` (``r`` floored at 0.5 m).
+    The slant sigma (:func:`slant_sigma_m`) times ``z / r``, and the barometer's noise times
+    ``a / r`` (``r`` floored at 0.5 m). Its per-mission bias is not noise - every way-point
+    shares it - and is counted once, as a shared error (:func:`shared_range_error_m`).
     """
     return ground_range_sigma_m(
         np.array([r.slant_range_m for r in records], dtype=float),
         np.array([r.ground_range_m for r in records], dtype=float),
         np.array([r.baro_altitude_m for r in records], dtype=float),
         range_sigma_m=slant_sigma_m(config),
-        altitude_sigma_m=float(np.hypot(config.baro_sigma_m, config.baro_bias_sigma_m)),
+        altitude_sigma_m=config.baro_sigma_m,
         gps_sigma_m=0.0,
     )
 
@@ -147,10 +148,12 @@ def shared_range_error_m(records: Sequence[RangingRecord], config: MissionConfig
     """Each record's ground-range move under one sigma of the barometer's bias (shape (N,)).
 
     The bias is one per mission: every way-point's altitude is off by the same ``b``, and its
-    ground range ``sqrt(z^2 - a^2)`` by ``b a / r`` (``r`` floored at 0.5 m), all in step - an
-    error averaging does not shrink. :func:`range_sigmas_m` also counts it as noise (so the
-    weights and the residual test stay conservative); the mission adds this shared part to
-    the fix's covariance (:func:`~uwbloc.simulation._gates.shared_range_covariance_m2`).
+    ground range ``sqrt(z^2 - a^2)`` by ``b a / r``, all in step - an error averaging does not
+    shrink. The mission adds this shared part to the fix's covariance and its precision gate
+    (:func:`~uwbloc.simulation._gates.shared_range_covariance_m2`). ``a / r`` is the measured
+    one (``r`` floored at 0.5 m), so a barometer reading low looks a little more certain than
+    one reading high; taking ``a / r`` one sigma higher instead found 62 of 200 nodes at a 1 m
+    bias sigma (150 as it is) without holding the truth any more often (93.5 % vs 95.3 %).
     """
     altitude = np.array([r.baro_altitude_m for r in records], dtype=float)
     ground = np.maximum(np.array([r.ground_range_m for r in records], dtype=float), 0.5)
