@@ -3,6 +3,8 @@
 For every loss P in {0.1, 0.2, 0.3}, independent and bursty, and seeds 1..10 on the default
 scenario: is every node delivered, is no byte lost (data conservation), is every found node within
 3 m, and does every found node have ``alpha_sum_deg >= guaranteed_alpha_sum_deg >= requested``?
+Then the closed-form ``method``s without faults (seeds 0-30): how many nodes they find, and
+that none is over 3 m.
 
 Run: ``python benchmarks/bench_mission_faults.py [--seeds 10] [--alpha-sum 30]``.
 """
@@ -16,6 +18,7 @@ import json
 import time
 
 from uwbloc.cli.main import main as uwbloc_main
+from uwbloc.simulation import MissionConfig, run_mission
 
 #: A found node farther off than this is a wrong fix (issue 15's bound).
 MAX_ERROR_M = 3.0
@@ -102,6 +105,18 @@ def main() -> None:
         f"{'PASS' if not failures else 'FAIL'}: {failures} failing configuration(s); worst error "
         f"{worst:.2f} m (bound {MAX_ERROR_M:g} m); {time.perf_counter() - start:.1f} s wall"
     )
+    # The closed-form methods, whose answers the mission reports when asked (no CLI flag:
+    # MissionConfig.method), no faults, seeds 0-30: found, and none over the bound.
+    for method in ("two-circle", "rbmml", "srls", "paper"):
+        found = []
+        for seed in range(31):
+            report = run_mission(MissionConfig(method=method), rng=seed)
+            found += [n.error_m for n in report.nodes if n.found]
+        over = sum(e > MAX_ERROR_M for e in found)
+        print(
+            f"method {method:<10} seeds 0-30: {len(found)}/155 found, {over} over "
+            f"{MAX_ERROR_M:g} m, largest {max(found, default=0.0):.2f} m"
+        )
 
 
 if __name__ == "__main__":
