@@ -4,7 +4,7 @@ For every loss P in {0.1, 0.2, 0.3}, independent and bursty, and seeds 1..10 on 
 scenario: is every node delivered, is no byte lost (data conservation), is every found node within
 3 m, and does every found node have ``alpha_sum_deg >= guaranteed_alpha_sum_deg >= requested``?
 Then the closed-form ``method``s without faults (seeds 0-30): how many nodes they find, and
-that none is over 3 m.
+that none is over 3 m; and vertical dipoles at 5-11 m (seeds 0-40): how many are delivered.
 
 Run: ``python benchmarks/bench_mission_faults.py [--seeds 10] [--alpha-sum 30]``.
 """
@@ -18,6 +18,7 @@ import json
 import time
 
 from uwbloc.cli.main import main as uwbloc_main
+from uwbloc.hardware import WakeUpLink
 from uwbloc.simulation import MissionConfig, run_mission
 
 #: A found node farther off than this is a wrong fix (issue 15's bound).
@@ -116,6 +117,18 @@ def main() -> None:
         print(
             f"method {method:<10} seeds 0-30: {len(found)}/155 found, {over} over "
             f"{MAX_ERROR_M:g} m, largest {max(found, default=0.0):.2f} m"
+        )
+    # Vertical dipoles (a ring of wake-up reach, a null overhead), 10 m scan spacing, seeds 0-40.
+    for altitude in (5.0, 8.0, 10.0, 11.0):
+        config = MissionConfig(
+            altitude_m=altitude, scan_spacing_m=10.0, wur=WakeUpLink(antenna_pattern="dipole")
+        )
+        nodes = [n for seed in range(41) for n in run_mission(config, rng=seed).nodes]
+        delivered = sum(n.status == "delivered" for n in nodes)
+        largest = max((n.error_m for n in nodes if n.found), default=0.0)
+        print(
+            f"dipoles at {altitude:g} m, seeds 0-40: {delivered}/{len(nodes)} delivered, "
+            f"largest error {largest:.2f} m"
         )
 
 

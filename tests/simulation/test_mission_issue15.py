@@ -218,7 +218,7 @@ def test_dipoles_download_from_outside_their_null():
 
 def test_dipoles_at_11_m_approach_outside_the_null():
     """At 11 m the ring is 13.5-24.7 m: the approach used to stop at half the reach (12 m),
-    inside the null, and half the nodes were lost (103 of 205 over 41 seeds; now 183)."""
+    inside the null, and half the nodes were lost (103 of 205 over 41 seeds; now 187)."""
     config = MissionConfig(
         altitude_m=11.0, scan_spacing_m=10.0, wur=WakeUpLink(antenna_pattern="dipole")
     )
