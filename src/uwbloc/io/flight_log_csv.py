@@ -15,15 +15,11 @@ its replay). This format has no packet counter (``lost_packets`` is None).
 from __future__ import annotations
 
 import csv
-import math
 import os
-from array import array
-
-import numpy as np
 
 from uwbloc._validation import as_path, check_int
 from uwbloc.io._log_rows import build_log
-from uwbloc.io._text_lines import is_number, iter_data_lines
+from uwbloc.io._text_lines import RowChunks, finite_number, is_number, iter_data_lines
 from uwbloc.io.flight_log import (
     DEFAULT_TAKEOFF_ALTITUDE_M,
     MAX_GROUND_SPEED_M_S,
@@ -37,7 +33,6 @@ __all__ = ["CSV_COLUMNS", "OPTIONAL_CSV_COLUMNS", "read_flight_log_csv"]
 CSV_COLUMNS = ("time_s", "range_m", "altitude_m", "latitude_deg", "longitude_deg")
 OPTIONAL_CSV_COLUMNS = ("yaw_rad",)
 _MAX_BYTES_PER_ROW = 512
-_CHUNK_ROWS = 65_536
 
 
 def read_flight_log_csv(
@@ -88,35 +83,22 @@ def read_flight_log_csv(
         )
     wanted = [*CSV_COLUMNS, *(c for c in OPTIONAL_CSV_COLUMNS if c in header)]
     index = [header.index(c) for c in wanted]
-    rows: list[list[float]] = []
-    chunks: list[np.ndarray] = []  # parsed rows as float arrays, not lists of Python floats
-    numbers = array("q")
+    rows = RowChunks(where, max_rows)
     pending: str | None = None  # a bad row's error, raised unless it is the cut-off last line
     truncated = 0
     for number, text in lines:
         if pending is not None:
             raise ValueError(pending)
         try:
-            rows.append(_row(next(csv.reader([text])), header, wanted, index, where, number))
+            row = _row(next(csv.reader([text])), header, wanted, index, where, number)
         except ValueError as exc:
             if text.endswith("\n"):
                 raise
             # A last line without its line end may be cut anywhere (the logger stopped).
             pending, truncated = str(exc), 1
             continue
-        numbers.append(number)
-        if len(numbers) > max_rows:
-            raise ValueError(
-                f"{where} holds more than {max_rows:,} rows; pass max_rows= to read it"
-            )
-        if len(rows) == _CHUNK_ROWS:
-            chunks.append(np.array(rows))
-            rows = []
-    if rows:
-        chunks.append(np.array(rows))
-    if not chunks:
-        raise ValueError(f"{where} holds a header but no rows")
-    data = np.concatenate(chunks)
+        rows.add(row, number)
+    data, numbers = rows.arrays(f"{where} holds a header but no rows")
     return build_log(
         source=str(file),
         format="csv",
@@ -126,7 +108,7 @@ def read_flight_log_csv(
         latitude_deg=data[:, 3],
         longitude_deg=data[:, 4],
         yaw_rad=data[:, 5] if len(wanted) > 5 else None,
-        line_number=np.frombuffer(numbers, dtype=np.int64).copy(),
+        line_number=numbers,
         dropped_before={"truncated_last_line": truncated} if truncated else None,
         # The DW1000 driver's "no range", 65 535 mm, written in metres.
         no_range_m=NO_RANGE_MM / 1000.0,
@@ -155,15 +137,6 @@ def _row(
         raise ValueError(
             f"{where} line {number}: {len(cells)} cell(s); the header has {len(header)}"
         )
-    row = []
-    for name, k in zip(wanted, index, strict=True):
-        try:
-            value = float(cells[k])
-        except ValueError:
-            raise ValueError(
-                f"{where} line {number}, column {name!r}: {cells[k].strip()!r} is not a number"
-            ) from None
-        if not math.isfinite(value):
-            raise ValueError(f"{where} line {number}, column {name!r}: {value} is not finite")
-        row.append(value)
-    return row
+    return [
+        finite_number(cells[k], where, number, name) for name, k in zip(wanted, index, strict=True)
+    ]

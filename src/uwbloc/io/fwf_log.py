@@ -33,7 +33,6 @@ from __future__ import annotations
 import io
 import math
 import os
-from array import array
 from pathlib import Path
 
 import numpy as np
@@ -41,6 +40,7 @@ from numpy.typing import ArrayLike
 
 from uwbloc._validation import as_float_array, as_path, check_finite, check_int
 from uwbloc.io._log_rows import build_log
+from uwbloc.io._text_lines import RowChunks
 from uwbloc.io.atomic import atomic_write_text
 from uwbloc.io.flight_log import (
     DEFAULT_TAKEOFF_ALTITUDE_M,
@@ -77,7 +77,6 @@ NO_RANGE_MM = 65535.0
 # A row of ten numbers is far shorter than this; a larger file cannot hold max_rows rows of sense.
 _MAX_BYTES_PER_ROW = 256
 # Rows parsed into Python floats before they become one float array.
-_CHUNK_ROWS = 65_536
 
 
 def read_fwf_log(
@@ -112,10 +111,7 @@ def read_fwf_log(
             f"{where} is {size:,} bytes: more than {max_rows:,} rows (the limit) can fill; "
             "pass max_rows= to read it"
         )
-    rows: list[list[float]] = []
-    chunks: list[np.ndarray] = []  # parsed rows as float arrays: ~80 B a row, not ~860
-    lines = array("q")  # line numbers, 8 B a row
-    count = 0
+    rows = RowChunks(where, max_rows)
     short: str | None = None  # a bad row's error, raised unless it is the cut-off last line
     truncated = 0
     with file.open("rb") as handle:
@@ -148,40 +144,29 @@ def read_fwf_log(
                 short, truncated = message, 1
                 continue
             try:
-                rows.append([_cell(c, where, number, k) for k, c in enumerate(cells)])
+                row = [_cell(c, where, number, k) for k, c in enumerate(cells)]
             except ValueError as exc:
                 if not cut:
                     raise
                 short, truncated = str(exc), 1
                 continue
-            lines.append(number)
-            count += 1
-            if count > max_rows:
-                raise ValueError(
-                    f"{where} holds more than {max_rows:,} rows; pass max_rows= to read it"
-                )
-            if len(rows) == _CHUNK_ROWS:
-                chunks.append(np.array(rows))
-                rows = []
-    if rows:
-        chunks.append(np.array(rows))
-    if not chunks:
-        raise ValueError(f"{where} holds no rows")
-    data = np.concatenate(chunks)
-    del chunks, rows
-    line_number = np.frombuffer(lines, dtype=np.int64).copy()
+            rows.add(row, number)
+    data, line_number = rows.arrays(f"{where} holds no rows")
+    del rows
     counter = data[:, 0]
     bad = np.flatnonzero((counter != np.round(counter)) | (counter < 0) | (counter > 255))
     if bad.size:
         k = int(bad[0])
         raise ValueError(
-            f"{where} line {lines[k]}, column 1 (packet counter): {counter[k]:g} is not an "
+            f"{where} line {line_number[k]}, column 1 (packet counter): {counter[k]:g} is not an "
             "integer in 0-255"
         )
     stamp = data[:, 1]
     bad = np.flatnonzero(stamp < 0)
     if bad.size:
-        raise ValueError(f"{where} line {lines[int(bad[0])]}, column 2 (timestamp): negative time")
+        raise ValueError(
+            f"{where} line {line_number[int(bad[0])]}, column 2 (timestamp): negative time"
+        )
     marks = data[:, 9]
     return build_log(
         source=str(file),

@@ -29,13 +29,12 @@ degrees; a file that is not UTF-8 text.
 from __future__ import annotations
 
 import csv
-import math
 from pathlib import Path
 
 import numpy as np
 
 from uwbloc._validation import as_path, check_choice
-from uwbloc.io._text_lines import data_lines, is_number
+from uwbloc.io._text_lines import data_lines, finite_number, is_number
 from uwbloc.localization.uncertainty import DEFAULT_RANGE_SIGMA_M
 from uwbloc.localization.waypoints import Domain, ShortSlantPolicy, Waypoints
 
@@ -160,14 +159,7 @@ def read_waypoints_csv(
 
 def _number(cell: str, where: str, line_no: int, column: str) -> float:
     """One finite number from a cell, within the column's range of degrees if it has one."""
-    try:
-        value = float(cell)
-    except ValueError:
-        raise ValueError(
-            f"{where} line {line_no}, column {column!r}: {cell.strip()!r} is not a number"
-        ) from None
-    if not math.isfinite(value):
-        raise ValueError(f"{where} line {line_no}, column {column!r}: {value} is not finite")
+    value = finite_number(cell, where, line_no, column)
     limit = _DEGREE_LIMITS.get(column)
     if limit is not None and abs(value) > limit:
         raise ValueError(

@@ -85,6 +85,8 @@ def _sigma_at(m: DroneProcess, gps_sigma_m: float) -> Any:
             # The fix's own slant sigma (an assumed NLOS share included): the planner places
             # the way-points the gates will judge by it.
             range_sigma_m=slant_sigma_m(cfg),
+            # The plan counts the barometer's bias as noise too (the gates count it once, as
+            # shared): conservative, a plan reaching its precision so covers the shared part.
             altitude_sigma_m=float(np.hypot(cfg.baro_sigma_m, cfg.baro_bias_sigma_m)),
             gps_sigma_m=gps_sigma_m,
         )
